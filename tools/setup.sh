@@ -18,7 +18,7 @@ packages=(
   libglm-dev libdraco-dev draco libeigen3-dev libmeshoptimizer-dev libcgal-dev libgmp-dev libmpfr-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev
-  libcairo2-dev libpng-dev libcpp-httplib-dev libssl-dev
+  libcairo2-dev libpng-dev libcpp-httplib-dev libboost-dev libssl-dev
   can-utils
 )
 # Text in the figures' PNGs (cairo's "sans" face).

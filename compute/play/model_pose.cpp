@@ -1,6 +1,7 @@
 // Model bind pose <-> solver skeleton (mm, WebXR joint frames).
 #include "compute/play/model_pose.h"
 
+#include <array>
 #include <cstring>
 #include <string>
 
@@ -54,6 +55,31 @@ void SkinMatricesForPose(const io::HandModel& model, std::span<const RigidTransf
     glm::mat4 inverse_bind;
     std::memcpy(&inverse_bind[0][0], model.joints[j].inverse_bind.data(), 64);
     out[j] = glm::mat4(pose * glm::dmat4(inverse_bind));
+  }
+}
+
+void NodeLocalTransforms(const io::HandModel& model, const RigidTransform& root,
+                         std::span<const RigidTransform> joints_mm, std::span<float> translations,
+                         std::span<float> rotations) {
+  const size_t n = model.joints.size();
+  if (joints_mm.size() != static_cast<size_t>(kJointCount) || n != static_cast<size_t>(kJointCount) ||
+      translations.size() != 3 * n || rotations.size() != 4 * n) {
+    throw PoseSolverError("node transforms: expected 25 joints, 3 translation and 4 rotation values per joint");
+  }
+  std::array<RigidTransform, kJointCount> world;
+  for (int j = 0; j < kJointCount; ++j) {
+    world[j] = Compose(root, joints_mm[j]);
+    world[j].translation *= 1e-3;
+  }
+  for (int j = 0; j < kJointCount; ++j) {
+    const int parent = model.joints[j].parent;
+    const RigidTransform local = parent < 0 ? world[j] : Compose(Inverse(world[parent]), world[j]);
+    for (int c = 0; c < 3; ++c) translations[3 * j + c] = static_cast<float>(local.translation[c]);
+    const glm::dquat& q = local.rotation;
+    rotations[4 * j + 0] = static_cast<float>(q.x);
+    rotations[4 * j + 1] = static_cast<float>(q.y);
+    rotations[4 * j + 2] = static_cast<float>(q.z);
+    rotations[4 * j + 3] = static_cast<float>(q.w);
   }
 }
 

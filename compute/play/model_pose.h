@@ -20,4 +20,12 @@ HandSkeleton SkeletonFromModel(const io::HandModel& model);
 void SkinMatricesForPose(const io::HandModel& model, std::span<const RigidTransform> joints_mm,
                          std::span<glm::mat4> out);
 
+// The model's joint nodes' glTF local transforms (metres, relative to each joint's parent
+// node) for hand-space joints in mm placed by root: what a take's keys and `handrig serve`'s
+// live stream carry, ready to copy into a client's bones. translations: 3 per joint,
+// rotations: 4 per joint (x, y, z, w), in skin order.
+void NodeLocalTransforms(const io::HandModel& model, const RigidTransform& root,
+                         std::span<const RigidTransform> joints_mm, std::span<float> translations,
+                         std::span<float> rotations);
+
 }  // namespace handrig

@@ -99,18 +99,11 @@ class FrameWriter {
 // One key of the take: every joint node's local transform (glTF: metres, x y z w), the solved
 // hand placed in the transmitter frame by the root.
 void AppendKey(const io::HandModel& model, const SolvedPose& p, io::Take& take) {
-  std::array<RigidTransform, kJointCount> world;
-  for (int j = 0; j < kJointCount; ++j) {
-    world[j] = Compose(p.root, p.joints[j]);
-    world[j].translation *= 1e-3;
-  }
-  for (int j = 0; j < kJointCount; ++j) {
-    const int parent = model.joints[j].parent;
-    const RigidTransform local = parent < 0 ? world[j] : Compose(Inverse(world[parent]), world[j]);
-    for (int c = 0; c < 3; ++c) take.translations.push_back(static_cast<float>(local.translation[c]));
-    const glm::dquat& q = local.rotation;
-    take.rotations.insert(take.rotations.end(), {float(q.x), float(q.y), float(q.z), float(q.w)});
-  }
+  const size_t t = take.translations.size(), r = take.rotations.size();
+  take.translations.resize(t + 3 * model.joints.size());
+  take.rotations.resize(r + 4 * model.joints.size());
+  NodeLocalTransforms(model, p.root, p.joints, std::span(take.translations).subspan(t),
+                      std::span(take.rotations).subspan(r));
 }
 
 nlohmann::json PoseLine(const HandSample& s, const SolvedPose& p, double latency_ms) {

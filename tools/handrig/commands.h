@@ -25,5 +25,6 @@ void AddCanCapacityCommand(CLI::App& app, Globals& globals);
 void AddInspectCommand(CLI::App& app, Globals& globals);
 void AddBatchCommand(CLI::App& app, Globals& globals);
 void AddPlayCommand(CLI::App& app, Globals& globals);
+void AddServeCommand(CLI::App& app, Globals& globals);
 
 }  // namespace handrig::cli

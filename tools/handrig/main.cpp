@@ -38,6 +38,7 @@ int main(int argc, char** argv) {
   AddInspectCommand(app, globals);
   AddBatchCommand(app, globals);
   AddPlayCommand(app, globals);
+  AddServeCommand(app, globals);
 
   try {
     app.parse(argc, argv);
