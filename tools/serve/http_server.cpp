@@ -556,17 +556,17 @@ std::shared_ptr<Reply> Server::Impl::Route(const http::request<http::empty_body>
   if (path == "/health") return Health();
   if (path == "/live") {
     if (!hub) return JsonError(http::status::not_found, "no live source: start handrig serve with --source SOURCE --model NAME");
-    if (live_clients.load() >= opt.max_live_clients) {
-      auto r = JsonError(http::status::service_unavailable, "the server is at its live-stream limit");
-      r->headers.emplace_back("Retry-After", "5");
-      return r;
-    }
     double rate = 0;
     if (auto v = QueryValue(query, "rate")) {
       char* end = nullptr;
       rate = std::strtod(v->c_str(), &end);
       if (v->empty() || end != v->c_str() + v->size() || !std::isfinite(rate) || rate <= 0 || rate > 10000)
         return JsonError(http::status::bad_request, "rate must be a number of poses per second in (0, 10000]");
+    }
+    if (live_clients.load() >= opt.max_live_clients) {
+      auto r = JsonError(http::status::service_unavailable, "the server is at its live-stream limit");
+      r->headers.emplace_back("Retry-After", "5");
+      return r;
     }
     if (opt.live_max_rate_hz > 0 && (rate <= 0 || rate > opt.live_max_rate_hz)) rate = opt.live_max_rate_hz;
     *live = true;
