@@ -90,3 +90,4 @@ handrig_test(play_cli_test SOURCES play_cli_test.cpp LIBS handrig_rig handrig_sy
 
 # handrig serve: the HTTP server in process over loopback (index, ETag/ranges, hostile clients, live stream).
 handrig_test(serve_test SOURCES serve_test.cpp LIBS handrig_serve handrig_io_gltf nlohmann_json::nlohmann_json)
+handrig_test(serve_cli_test SOURCES serve_cli_test.cpp LIBS handrig_io_gltf nlohmann_json::nlohmann_json)

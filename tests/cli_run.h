@@ -1,11 +1,17 @@
 // Running the handrig command (and other command lines) from tests: exit status and output.
 #pragma once
 
+#include <signal.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <array>
+#include <chrono>
 #include <cstdio>
+#include <fstream>
+#include <iterator>
 #include <string>
+#include <thread>
 
 namespace handrig::test {
 
@@ -37,5 +43,64 @@ inline std::string HandrigCommand(bool validation = false) {
 inline CommandRun RunHandrig(const std::string& args, bool validation = false) {
   return RunShell(HandrigCommand(validation) + " " + args);
 }
+
+// A command line running in the background (a server), stdout + stderr into a log file.
+class BackgroundCommand {
+ public:
+  BackgroundCommand(const std::string& command_line, const std::string& log_path) : log_(log_path) {
+    pid_ = fork();
+    if (pid_ == 0) {
+      setpgid(0, 0);
+      const std::string sh = "exec env " + command_line + " >'" + log_path + "' 2>&1";
+      execl("/bin/sh", "sh", "-c", sh.c_str(), static_cast<char*>(nullptr));
+      _exit(127);
+    }
+  }
+  ~BackgroundCommand() {
+    if (pid_ > 0 && !exited_) {
+      kill(pid_, SIGKILL);
+      waitpid(pid_, nullptr, 0);
+    }
+  }
+  BackgroundCommand(const BackgroundCommand&) = delete;
+  BackgroundCommand& operator=(const BackgroundCommand&) = delete;
+
+  std::string log() const {
+    std::ifstream in(log_);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  }
+  // Waits until the log contains `text` (true) or the command exits or the timeout passes.
+  bool WaitFor(const std::string& text, std::chrono::milliseconds timeout) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (std::chrono::steady_clock::now() < deadline) {
+      if (log().find(text) != std::string::npos) return true;
+      if (!running()) return log().find(text) != std::string::npos;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    return false;
+  }
+  bool running() {
+    if (exited_) return false;
+    int status = 0;
+    if (waitpid(pid_, &status, WNOHANG) == pid_) {
+      exited_ = true;
+      code_ = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    }
+    return !exited_;
+  }
+  // Sends `sig` and waits up to `timeout` for the exit status (-1: killed or still running).
+  int Stop(int sig = SIGTERM, std::chrono::milliseconds timeout = std::chrono::seconds(10)) {
+    if (running()) kill(pid_, sig);
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (running() && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    return exited_ ? code_ : -1;
+  }
+
+ private:
+  std::string log_;
+  pid_t pid_ = -1;
+  bool exited_ = false;
+  int code_ = -1;
+};
 
 }  // namespace handrig::test

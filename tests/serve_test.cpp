@@ -1,10 +1,6 @@
 // handrig serve's HTTP server, in process, over real loopback sockets: the model index, models
 // with ETag / ranges, request-target handling, and hostile clients (traversal, symlinks, huge
 // headers, slow senders, slow readers, floods) that must be refused without holding up others.
-#include <arpa/inet.h>
-#include <netinet/in.h>
-#include <poll.h>
-#include <sys/socket.h>
 #include <unistd.h>
 
 #include <gtest/gtest.h>
@@ -20,6 +16,7 @@
 #include "io/gltf/hand_model_glb.h"
 #include "io/gltf/take_glb.h"
 #include "tests/gltf_test_model.h"
+#include "tests/raw_http.h"
 #include "tools/serve/http_server.h"
 #include "tools/serve/model_index.h"
 #include "tools/serve/pose_hub.h"
@@ -30,98 +27,7 @@ namespace {
 namespace fs = std::filesystem;
 using json = nlohmann::json;
 using Clock = std::chrono::steady_clock;
-
-// --- a raw HTTP client: exactly the bytes we choose, nothing normalised ----------------------
-
-int Connect(uint16_t port, int rcvbuf = 0) {
-  const int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
-  if (rcvbuf > 0) ::setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &rcvbuf, sizeof rcvbuf);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_port = htons(port);
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
-    ::close(fd);
-    return -1;
-  }
-  return fd;
-}
-
-bool SendAll(int fd, std::string_view data) {
-  while (!data.empty()) {
-    const ssize_t n = ::send(fd, data.data(), data.size(), MSG_NOSIGNAL);
-    if (n <= 0) return false;
-    data.remove_prefix(static_cast<size_t>(n));
-  }
-  return true;
-}
-
-// Reads until the peer closes or `timeout` passes; `closed` says which.
-std::string ReadFor(int fd, std::chrono::milliseconds timeout, bool* closed = nullptr, size_t stop_after = SIZE_MAX) {
-  std::string out;
-  const auto deadline = Clock::now() + timeout;
-  if (closed) *closed = false;
-  char buf[65536];
-  while (out.size() < stop_after) {
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()).count();
-    if (left <= 0) break;
-    pollfd p{fd, POLLIN, 0};
-    if (::poll(&p, 1, static_cast<int>(left)) <= 0) break;
-    const ssize_t n = ::recv(fd, buf, sizeof buf, 0);
-    if (n <= 0) {
-      if (closed) *closed = true;
-      break;
-    }
-    out.append(buf, static_cast<size_t>(n));
-  }
-  return out;
-}
-
-struct Response {
-  int status = 0;
-  std::map<std::string, std::string> headers;  // lower-case names
-  std::string body;
-  bool ok = false;  // a whole response arrived
-};
-
-Response Parse(const std::string& raw) {
-  Response r;
-  const size_t end = raw.find("\r\n\r\n");
-  if (end == std::string::npos || raw.compare(0, 9, "HTTP/1.1 ") != 0) return r;
-  r.status = std::atoi(raw.c_str() + 9);
-  size_t pos = raw.find("\r\n") + 2;
-  while (pos < end) {
-    const size_t eol = raw.find("\r\n", pos);
-    const std::string line = raw.substr(pos, eol - pos);
-    const size_t colon = line.find(':');
-    std::string name = line.substr(0, colon);
-    for (char& c : name) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    r.headers[name] = line.substr(line.find_first_not_of(' ', colon + 1));
-    pos = eol + 2;
-  }
-  r.body = raw.substr(end + 4);
-  if (auto it = r.headers.find("content-length"); it != r.headers.end()) {
-    const size_t n = std::stoull(it->second);
-    r.ok = r.body.size() >= n;
-    if (r.body.size() > n) r.body.resize(n);
-  } else {
-    r.ok = true;
-  }
-  return r;
-}
-
-// One request on a fresh connection ("Connection: close").
-Response Request(uint16_t port, const std::string& method, const std::string& target, const std::string& headers = "") {
-  const int fd = Connect(port);
-  if (fd < 0) return {};
-  SendAll(fd, method + " " + target + " HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n" + headers + "\r\n");
-  const std::string raw = ReadFor(fd, std::chrono::seconds(20));
-  ::close(fd);
-  return Parse(raw);
-}
-Response Get(uint16_t port, const std::string& target, const std::string& headers = "") {
-  return Request(port, "GET", target, headers);
-}
+using namespace handrig::test;
 
 std::string ReadFile(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
