@@ -52,6 +52,11 @@ if(HANDRIG_BUILD_BENCHMARKS)
   # Playback skinning (LBS, DQS): GPU pass vs a 2-thread CPU loop, per frame and under paced input.
   add_executable(bench_skin bench/bench_skin.cpp)
   target_link_libraries(bench_skin PRIVATE handrig_play CLI11::CLI11)
+  # handrig serve on loopback: downloads/s vs a bare TCP server, live fan-out latency vs one client.
+  add_executable(bench_serve bench/bench_serve.cpp)
+  target_link_libraries(bench_serve PRIVATE handrig_serve CLI11::CLI11)
+  target_compile_definitions(bench_serve PRIVATE HANDRIG_BIN_PATH="$<TARGET_FILE:handrig>")
+  add_dependencies(bench_serve handrig)
 endif()
 
 # Landmark accuracy against generated hands (library shared with the accuracy test).
