@@ -40,6 +40,20 @@ else
   echo "setup: all apt packages present"
 fi
 
+# The browser viewer's three.js (embedded into handrig at build time: tools/viewer/README.md),
+# pinned by tools/viewer/package-lock.json; npm ci only when the installed copy differs.
+viewer="$here/tools/viewer"
+lock_three() { node -e 'const p = require(process.argv[1]); console.log((p.packages?.["node_modules/three"] ?? p).version)' "$1" 2>/dev/null || true; }
+want_three="$(lock_three "$viewer/package-lock.json")"
+if [ -n "$want_three" ] && [ "$want_three" = "$(lock_three "$viewer/node_modules/three/package.json")" ] &&
+   [ -f "$viewer/node_modules/three/build/three.module.min.js" ] &&
+   [ -f "$viewer/node_modules/three/examples/jsm/libs/draco/gltf/draco_decoder.wasm" ]; then
+  echo "setup: three $want_three present in tools/viewer"
+else
+  echo "setup: npm ci in tools/viewer"
+  (cd "$viewer" && npm ci --no-audit --no-fund --loglevel=error)
+fi
+
 # JS test tools (gltf-validator, three, draco3d, playwright-core), pinned by package-lock.json.
 if [ "$with_web" -eq 1 ]; then
   echo "setup: npm ci in tests/web"
