@@ -87,3 +87,6 @@ handrig_test(figures_test SOURCES figures_test.cpp LIBS handrig_figures handrig_
 handrig_test(play_skin_test SOURCES play_skin_test.cpp LIBS handrig_play handrig_rig handrig_synth)
 handrig_test(play_solver_test SOURCES play_solver_test.cpp LIBS handrig_play handrig_sim)
 handrig_test(play_cli_test SOURCES play_cli_test.cpp LIBS handrig_rig handrig_synth handrig_io_gltf nlohmann_json::nlohmann_json)
+
+# The browser viewer embedded for `handrig serve` (tools/viewer): files present, imports self-contained.
+handrig_test(viewer_assets_test SOURCES viewer_assets_test.cpp LIBS handrig_viewer_assets nlohmann_json::nlohmann_json)

@@ -59,3 +59,5 @@ if(HANDRIG_BUILD_BENCHMARKS)
   add_executable(bench_draco bench/bench_draco.cpp)
   target_link_libraries(bench_draco PRIVATE handrig_io_gltf handrig_rig handrig_synth ${HANDRIG_DRACO_TARGET} Eigen3::Eigen)
 endif()
+# The browser viewer embedded for `handrig serve` (tools/viewer/README.md).
+add_subdirectory(viewer)
