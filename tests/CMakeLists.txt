@@ -91,3 +91,10 @@ handrig_test(play_cli_test SOURCES play_cli_test.cpp LIBS handrig_rig handrig_sy
 # handrig serve: the HTTP server in process over loopback (index, ETag/ranges, hostile clients, live stream).
 handrig_test(serve_test SOURCES serve_test.cpp LIBS handrig_serve handrig_io_gltf nlohmann_json::nlohmann_json)
 handrig_test(serve_cli_test SOURCES serve_cli_test.cpp LIBS handrig_io_gltf nlohmann_json::nlohmann_json)
+# The browser viewer embedded for `handrig serve` (tools/viewer): files present, imports self-contained.
+handrig_test(viewer_assets_test SOURCES viewer_assets_test.cpp LIBS handrig_viewer_assets nlohmann_json::nlohmann_json)
+# The served viewer in headless Chromium: live poses from sim -> serve move its bones; a take plays back.
+handrig_test(serve_web_test SOURCES serve_web_test.cpp LIBS nlohmann_json::nlohmann_json)
+target_compile_definitions(serve_web_test PRIVATE HANDRIG_WEB_DIR="${CMAKE_CURRENT_SOURCE_DIR}/web"
+                                                  HANDRIG_NODE="${HANDRIG_NODE_EXECUTABLE}"
+                                                  HANDRIG_BUILD_DIR="${CMAKE_BINARY_DIR}")

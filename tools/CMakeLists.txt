@@ -24,7 +24,8 @@ target_sources(handrig PRIVATE handrig/cmd_batch.cpp handrig/batch_inputs.cpp)
 target_link_libraries(handrig PRIVATE OpenSSL::Crypto)
 target_sources(handrig PRIVATE handrig/cmd_play.cpp handrig/play_source.cpp)
 target_link_libraries(handrig PRIVATE handrig_play handrig_figures PkgConfig::CAIRO)
-# serve: models, the browser viewer (embedded at build time) and the live pose over HTTP.
+# serve: models, the browser viewer (embedded at build time: tools/viewer/README.md) and the live pose over HTTP.
+add_subdirectory(viewer)
 add_subdirectory(serve)
 target_sources(handrig PRIVATE handrig/cmd_serve.cpp)
 target_link_libraries(handrig PRIVATE handrig_serve)
