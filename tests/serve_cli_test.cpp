@@ -212,7 +212,7 @@ TEST_F(ServeCli, ServesTheRiggedModelAndItsIndex) {
   ASSERT_TRUE(serve.WaitFor("serving", std::chrono::seconds(20))) << serve.log();
   const uint16_t port = PortOf(serve.log());
   ASSERT_NE(port, 0) << serve.log();
-  EXPECT_NE(serve.log().find("serving 1 models"), std::string::npos) << serve.log();
+  EXPECT_NE(serve.log().find("serving 1 model from"), std::string::npos) << serve.log();
   const Response index = Get(port, "/models");
   ASSERT_EQ(index.status, 200);
   const json j = json::parse(index.body);

@@ -234,7 +234,7 @@ void RunServe(const ServeArgs& a, Globals& globals) {
   if (!IsLoopback(opt.host))
     spdlog::warn("serve: listening on {} — every host that can reach it can download the models and the live pose", opt.host);
   if (producer) producer->Start();
-  std::printf("serving %zu models from %s at %s%s\n", models, index.root().c_str(), server.url().c_str(),
+  std::printf("serving %zu model%s from %s at %s%s\n", models, models == 1 ? "" : "s", index.root().c_str(), server.url().c_str(),
               producer ? (" (live: " + model_name + " from " + producer->description() + ")").c_str() : "");
   std::fflush(stdout);
 
