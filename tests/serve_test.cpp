@@ -464,6 +464,7 @@ TEST_F(ServeTest, LiveStreamFansOutNewestFirstAndEnds) {
   EXPECT_GE(server_->stats().live_dropped, 1u) << "the client that stopped reading was dropped";
   ::close(stuck);
   ExpectHealthy("after the live stream");
+  server_->Stop();  // before the hub (a local) goes
 }
 
 }  // namespace

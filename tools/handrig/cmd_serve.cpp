@@ -192,8 +192,11 @@ void RunServe(const ServeArgs& a, Globals& globals) {
   limits.cache_bytes = a.cache_mb << 20;
   serve::ModelIndex index(a.models_dir, limits);
   const auto snap = index.Snapshot(true);
-  size_t models = 0;
-  for (const auto& e : snap->entries) models += e.kind != "playback";
+  size_t models = 0, takes = 0;
+  for (const auto& e : snap->entries) {
+    models += e.kind == "model";
+    takes += e.kind == "take";
+  }
   for (const auto& [path, why] : snap->skipped) spdlog::warn("serve: not serving {}: {}", path, why);
 
   // The live stream: the named model's skeleton, solved from the source's samples.
@@ -234,7 +237,9 @@ void RunServe(const ServeArgs& a, Globals& globals) {
   if (!IsLoopback(opt.host))
     spdlog::warn("serve: listening on {} — every host that can reach it can download the models and the live pose", opt.host);
   if (producer) producer->Start();
-  std::printf("serving %zu model%s from %s at %s%s\n", models, models == 1 ? "" : "s", index.root().c_str(), server.url().c_str(),
+  const std::string take_count = takes ? fmt::format(" and {} take{}", takes, takes == 1 ? "" : "s") : "";
+  std::printf("serving %zu model%s%s from %s at %s%s\n", models, models == 1 ? "" : "s", take_count.c_str(), index.root().c_str(),
+              server.url().c_str(),
               producer ? (" (live: " + model_name + " from " + producer->description() + ")").c_str() : "");
   std::fflush(stdout);
 
