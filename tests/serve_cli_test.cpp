@@ -148,36 +148,43 @@ TEST_F(ServeCli, LiveStreamCarriesThePlayersJointTransforms) {
   EXPECT_EQ(h["joints"][0], "wrist");
   ASSERT_GT(poses.size(), 150u) << "1.5 s at 240 Hz, subscribed within the first moments";
 
-  // Every streamed pose is one of the take's keys: the same solver on the same frames, and
-  // the same node-local transforms a client copies into its bones.
+  // Every key of the take (each sample `play` skinned; under load it skips some, newest wins)
+  // is one of the streamed poses (serve solves every sample): the same solver on the same
+  // frames, and the same node-local transforms a client copies into its bones.
   const TakeKeys keys = ReadTakeKeys(take, h["joints"].get<std::vector<std::string>>());
-  ASSERT_GT(keys.rotations.size(), 300u);
-  size_t matched = 0, last_key = 0;
+  ASSERT_GT(keys.rotations.size(), 30u);  // play skins what it can: under ASan and load, a fraction
+  auto same_pose = [&](const StreamPose& p, size_t k) {
+    double worst = 0;
+    for (int j = 0; j < 25 && worst < 1e-4; ++j) {
+      const double* a = &p.rotations[4 * j];
+      const float* b = &keys.rotations[k][4 * j];
+      double same = 0, flipped = 0;
+      for (int c = 0; c < 4; ++c) {
+        same = std::max(same, std::abs(a[c] - b[c]));
+        flipped = std::max(flipped, std::abs(a[c] + b[c]));
+      }
+      worst = std::max(worst, std::min(same, flipped));
+      for (int c = 0; c < 3; ++c) worst = std::max(worst, std::abs(p.translations[3 * j + c] - keys.translations[k][3 * j + c]));
+    }
+    return worst < 1e-5;
+  };
+  size_t matched = 0, last = 0, first_key = SIZE_MAX;
   bool ordered = true;
-  for (const StreamPose& p : poses) {
-    for (size_t i = 0; i < keys.rotations.size(); ++i) {
-      const size_t k = (last_key + i) % keys.rotations.size();  // from where the last match was: identical poses recur
-      double worst = 0;
-      for (int j = 0; j < 25 && worst < 1e-4; ++j) {
-        const double* a = &p.rotations[4 * j];
-        const float* b = &keys.rotations[k][4 * j];
-        double same = 0, flipped = 0;
-        for (int c = 0; c < 4; ++c) {
-          same = std::max(same, std::abs(a[c] - b[c]));
-          flipped = std::max(flipped, std::abs(a[c] + b[c]));
-        }
-        worst = std::max(worst, std::min(same, flipped));
-        for (int c = 0; c < 3; ++c) worst = std::max(worst, std::abs(p.translations[3 * j + c] - keys.translations[k][3 * j + c]));
-      }
-      if (worst < 1e-5) {
-        ++matched;
-        ordered &= k >= last_key;
-        last_key = k;
-        break;
-      }
+  for (size_t k = 0; k < keys.rotations.size(); ++k) {
+    for (size_t i = 0; i < poses.size(); ++i) {
+      const size_t p = (last + i) % poses.size();  // from the last match on: identical poses recur
+      if (!same_pose(poses[p], k)) continue;
+      if (first_key == SIZE_MAX) first_key = k;
+      ++matched;
+      ordered &= p >= last;
+      last = p;
+      break;
     }
   }
-  EXPECT_GE(matched, poses.size() * 95 / 100) << matched << " of " << poses.size() << " streamed poses are keys of the take";
+  ASSERT_NE(first_key, SIZE_MAX) << "no key of the take was streamed";
+  EXPECT_LT(first_key, keys.rotations.size() / 4) << "the subscriber missed the start of the stream";
+  const size_t after = keys.rotations.size() - first_key;
+  EXPECT_GE(matched, after * 95 / 100) << matched << " of " << after << " take keys were streamed";
   EXPECT_TRUE(ordered);
 
   double max_angle_deg = 0;

@@ -279,7 +279,8 @@ TEST_F(ServeTest, HugeHeadersAndMethodsAreRefused) {
   EXPECT_EQ(Request(port_, "OPTIONS", "/models").status, 405) << "no CORS unless --allow-origin";
   // Garbage instead of HTTP.
   const int fd = Connect(port_);
-  SendAll(fd, std::string("\x16\x03\x01\x02\x00\x01\x00\x01\xfc\x03\x03garbage\r\n\r\n", 26));
+  static const char tls_hello[] = "\x16\x03\x01\x02\x00\x01\x00\x01\xfc\x03\x03garbage\r\n\r\n";
+  SendAll(fd, std::string_view(tls_hello, sizeof tls_hello - 1));
   const Response g = Parse(ReadFor(fd, std::chrono::seconds(5)));
   ::close(fd);
   EXPECT_EQ(g.status, 400);

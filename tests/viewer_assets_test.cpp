@@ -4,6 +4,7 @@
 // specifiers) to an embedded path; nothing is loaded from another origin.
 #include <gtest/gtest.h>
 
+#include <cctype>
 #include <map>
 #include <regex>
 #include <set>
@@ -70,13 +71,52 @@ std::map<std::string, std::string> ImportMap(const std::string& html) {
 // Static `import ... from '...'`, `import '...'`, `export ... from '...'` at the start of a
 // statement, and dynamic import('...'); not the examples inside comments (" * @three_import
 // import { X } from 'three/addons/...'" has text before `import` on its line).
+// A hand-written scanner rather than std::regex: libstdc++'s regex recurses per character and
+// overflows the stack on three.js's 700 KB minified module under AddressSanitizer.
 std::vector<std::string> ImportSpecifiers(const std::string& js) {
   std::vector<std::string> out;
-  const std::regex statics(R"re((?:^|[\n;])[ \t]*(?:import|export)\b[^;'"`]*?\bfrom\s*['"]([^'"]+)['"])re");
-  const std::regex bare(R"re((?:^|[\n;])[ \t]*import\s*['"]([^'"]+)['"])re");
-  const std::regex dynamic(R"re(\bimport\s*\(\s*['"]([^'"]+)['"]\s*\))re");
-  for (const auto* re : {&statics, &bare, &dynamic}) {
-    for (std::sregex_iterator it(js.begin(), js.end(), *re), end; it != end; ++it) out.push_back((*it)[1].str());
+  const auto ident = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '$'; };
+  const auto skip_ws = [&](size_t i) {
+    while (i < js.size() && std::isspace(static_cast<unsigned char>(js[i]))) ++i;
+    return i;
+  };
+  // The quoted string at i ('...' or "..."), or npos.
+  const auto quoted = [&](size_t i, std::string* value) {
+    if (i >= js.size() || (js[i] != '\'' && js[i] != '"')) return std::string::npos;
+    const size_t end = js.find_first_of("'\"", i + 1);
+    if (end == std::string::npos || end == i + 1) return std::string::npos;
+    *value = js.substr(i + 1, end - i - 1);
+    return end + 1;
+  };
+  for (const std::string keyword : {"import", "export"}) {
+    for (size_t at = js.find(keyword); at != std::string::npos; at = js.find(keyword, at + 1)) {
+      const size_t after = at + keyword.size();
+      if ((at > 0 && ident(js[at - 1])) || (after < js.size() && ident(js[after]))) continue;
+      std::string spec;
+      // Dynamic import('...') anywhere.
+      if (keyword == "import") {
+        size_t i = skip_ws(after);
+        if (i < js.size() && js[i] == '(') {
+          const size_t end = quoted(skip_ws(i + 1), &spec);
+          if (end != std::string::npos && skip_ws(end) < js.size() && js[skip_ws(end)] == ')') out.push_back(spec);
+          continue;
+        }
+      }
+      // Static forms only at the start of a statement: after start, a newline or ';' and blanks.
+      size_t b = at;
+      while (b > 0 && (js[b - 1] == ' ' || js[b - 1] == '\t')) --b;
+      if (b > 0 && js[b - 1] != '\n' && js[b - 1] != ';') continue;
+      if (keyword == "import" && quoted(skip_ws(after), &spec) != std::string::npos) {  // import '...'
+        out.push_back(spec);
+        continue;
+      }
+      const size_t stop = js.find_first_of(";'\"`", after);
+      if (stop == std::string::npos || js[stop] == ';' || js[stop] == '`') continue;
+      size_t e = stop;
+      while (e > after && std::isspace(static_cast<unsigned char>(js[e - 1]))) --e;
+      if (e - after >= 4 && js.compare(e - 4, 4, "from") == 0 && !ident(js[e - 5]) && quoted(stop, &spec) != std::string::npos)
+        out.push_back(spec);
+    }
   }
   return out;
 }
@@ -196,7 +236,9 @@ TEST(ViewerImportParser, FindsStatementsNotComments) {
       "import {\n  A,\n  B\n} from 'three';\nimport{C as c}from\"./x.min.js\";export { D } from '../d.js';\n"
       " * @three_import import { G } from 'three/addons/g.js';\n// see `from 'https://cdn/x.js'`\n"
       "const m = await import('./lazy.js');\nimport './side.js';\n");
-  EXPECT_EQ(specs, (std::vector<std::string>{"three", "./x.min.js", "../d.js", "./side.js", "./lazy.js"}));
+  EXPECT_EQ(std::set<std::string>(specs.begin(), specs.end()),
+            (std::set<std::string>{"three", "./x.min.js", "../d.js", "./side.js", "./lazy.js"}));
+  EXPECT_EQ(specs.size(), 5u);
   EXPECT_EQ(Resolve("/viewer/three/examples/jsm/loaders/GLTFLoader.js", "../utils/B.js"),
             "/viewer/three/examples/jsm/utils/B.js");
   EXPECT_EQ(Resolve("/index.html", "viewer/viewer.js"), "/viewer/viewer.js");
