@@ -6,10 +6,12 @@
 #include <unistd.h>
 
 #include <array>
+#include <cstdint>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
 #include <iterator>
+#include <regex>
 #include <string>
 #include <thread>
 
@@ -42,6 +44,12 @@ inline std::string HandrigCommand(bool validation = false) {
 
 inline CommandRun RunHandrig(const std::string& args, bool validation = false) {
   return RunShell(HandrigCommand(validation) + " " + args);
+}
+
+// The port in `handrig serve`'s ready line ("... at http://127.0.0.1:PORT/"), 0 if absent.
+inline uint16_t ServedPort(const std::string& log) {
+  std::smatch m;
+  return std::regex_search(log, m, std::regex("at http://127\\.0\\.0\\.1:([0-9]+)/")) ? static_cast<uint16_t>(std::stoi(m[1])) : 0;
 }
 
 // A command line running in the background (a server), stdout + stderr into a log file.

@@ -8,7 +8,6 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <regex>
 
 #include <nlohmann/json.hpp>
 
@@ -90,12 +89,6 @@ TakeKeys ReadTakeKeys(const fs::path& path, const std::vector<std::string>& join
   return keys;
 }
 
-uint16_t PortOf(const std::string& log) {
-  std::smatch m;
-  const std::regex url("at http://127\\.0\\.0\\.1:([0-9]+)/");
-  return std::regex_search(log, m, url) ? static_cast<uint16_t>(std::stoi(m[1])) : 0;
-}
-
 class ServeCli : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -127,7 +120,7 @@ TEST_F(ServeCli, LiveStreamCarriesThePlayersJointTransforms) {
                               " --listen 127.0.0.1:0 --model alice --source " + (dir_ / "frames.log").string(),
                           (dir_ / "serve-live.log").string());
   ASSERT_TRUE(serve.WaitFor("serving", std::chrono::seconds(20))) << serve.log();
-  const uint16_t port = PortOf(serve.log());
+  const uint16_t port = ServedPort(serve.log());
   ASSERT_NE(port, 0) << serve.log();
   // The log replays in real time from the moment serve started: subscribe at once.
   const int fd = Connect(port);
@@ -217,7 +210,7 @@ TEST_F(ServeCli, ServesTheRiggedModelAndItsIndex) {
   BackgroundCommand serve(HandrigCommand() + " serve " + (dir_ / "models").string() + " --listen 127.0.0.1:0",
                           (dir_ / "serve-index.log").string());
   ASSERT_TRUE(serve.WaitFor("serving", std::chrono::seconds(20))) << serve.log();
-  const uint16_t port = PortOf(serve.log());
+  const uint16_t port = ServedPort(serve.log());
   ASSERT_NE(port, 0) << serve.log();
   EXPECT_NE(serve.log().find("serving 1 model from"), std::string::npos) << serve.log();
   const Response index = Get(port, "/models");
@@ -261,7 +254,7 @@ TEST_F(ServeCli, UsageErrorsAreClear) {
   // A port already taken.
   BackgroundCommand first(HandrigCommand() + " serve " + models + " --listen 127.0.0.1:0", (dir_ / "serve-first.log").string());
   ASSERT_TRUE(first.WaitFor("serving", std::chrono::seconds(20))) << first.log();
-  const uint16_t port = PortOf(first.log());
+  const uint16_t port = ServedPort(first.log());
   r = RunHandrig("serve " + models + " --listen 127.0.0.1:" + std::to_string(port));
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.output.find("cannot listen"), std::string::npos) << r.output;

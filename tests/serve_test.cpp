@@ -232,6 +232,22 @@ TEST_F(ServeTest, ModelsComeWithContentTypeETagAndRanges) {
   EXPECT_EQ(Get(port_, "/nowhere").status, 404);
 }
 
+TEST_F(ServeTest, TheContentCacheKeepsWithinItsBudget) {
+  IndexLimits limits;
+  limits.cache_bytes = fs::file_size(root_ / "alice.glb") + 1000;  // room for one model, not two
+  ModelIndex index(root_, limits);
+  const auto snap = index.Snapshot();
+  for (const char* name : {"alice", "lab/bob", "alice", "alice-take"}) {
+    const ModelEntry* e = snap->Find(name);
+    ASSERT_NE(e, nullptr) << name;
+    const auto content = index.Content(*e);
+    ASSERT_NE(content, nullptr) << name;
+    EXPECT_EQ(content->bytes, ReadFile(e->path)) << name;
+    EXPECT_LE(index.cached_bytes(), limits.cache_bytes);
+    EXPECT_GT(index.cached_bytes(), 0u);
+  }
+}
+
 TEST_F(ServeTest, ARewrittenModelGetsANewETagAndItsNewBytes) {
   ServerOptions o;
   StartServer(o);

@@ -8,10 +8,10 @@
 
 #include <filesystem>
 #include <fstream>
-#include <regex>
 
 #include <nlohmann/json.hpp>
 
+#include "compute/hand_joints.h"
 #include "tests/cli_run.h"
 #include "tests/raw_http.h"
 
@@ -20,20 +20,6 @@ namespace {
 namespace fs = std::filesystem;
 using json = nlohmann::json;
 using namespace handrig::test;
-
-const char* const kJointNames[] = {
-    "wrist", "thumb-metacarpal", "thumb-phalanx-proximal", "thumb-phalanx-distal", "thumb-tip",
-    "index-finger-metacarpal", "index-finger-phalanx-proximal", "index-finger-phalanx-intermediate",
-    "index-finger-phalanx-distal", "index-finger-tip", "middle-finger-metacarpal", "middle-finger-phalanx-proximal",
-    "middle-finger-phalanx-intermediate", "middle-finger-phalanx-distal", "middle-finger-tip", "ring-finger-metacarpal",
-    "ring-finger-phalanx-proximal", "ring-finger-phalanx-intermediate", "ring-finger-phalanx-distal", "ring-finger-tip",
-    "pinky-finger-metacarpal", "pinky-finger-phalanx-proximal", "pinky-finger-phalanx-intermediate",
-    "pinky-finger-phalanx-distal", "pinky-finger-tip"};
-
-uint16_t PortOf(const std::string& log) {
-  std::smatch m;
-  return std::regex_search(log, m, std::regex("at http://127\\.0\\.0\\.1:([0-9]+)/")) ? static_cast<uint16_t>(std::stoi(m[1])) : 0;
-}
 
 class ServeWeb : public ::testing::Test {
  protected:
@@ -82,7 +68,7 @@ class ServeWeb : public ::testing::Test {
     EXPECT_TRUE(out["ready"].get<bool>());
     EXPECT_TRUE(out["skinned_mesh"].get<bool>());
     ASSERT_EQ(out["bone_count"], 25);
-    for (int j = 0; j < 25; ++j) EXPECT_EQ(out["bone_names"][j], kJointNames[j]);
+    for (int j = 0; j < kJointCount; ++j) EXPECT_EQ(out["bone_names"][j].get<std::string>(), kJointNames[j]);
     EXPECT_GT(out["vertex_count"].get<int>(), 1000);
     EXPECT_GT(out["drawn_fraction"].get<double>(), 0.02) << "the hand must actually be drawn (WebGL through SwiftShader)";
     EXPECT_TRUE(out["console_errors"].empty()) << out["console_errors"].dump();
@@ -107,7 +93,7 @@ TEST_F(ServeWeb, StreamedPosesFromSimMoveTheViewersBones) {
                               " --listen 127.0.0.1:0 --model alice --source udp:127.0.0.1:" + std::to_string(udp),
                           (dir_ / "serve.log").string());
   ASSERT_TRUE(serve.WaitFor("serving", std::chrono::seconds(20))) << serve.log();
-  const uint16_t port = PortOf(serve.log());
+  const uint16_t port = ServedPort(serve.log());
   ASSERT_NE(port, 0) << serve.log();
   BackgroundCommand sim(HandrigCommand() + " -q sim --model " + (dir_ / "models" / "alice.glb").string() +
                             " --to udp:127.0.0.1:" + std::to_string(udp) + " --duration 120 --motion mixed",
@@ -147,7 +133,7 @@ TEST_F(ServeWeb, ARecordedTakePlaysBackToItsKeys) {
   BackgroundCommand serve(HandrigCommand() + " serve " + (dir_ / "models").string() + " --listen 127.0.0.1:0",
                           (dir_ / "serve-take.log").string());
   ASSERT_TRUE(serve.WaitFor("serving", std::chrono::seconds(20))) << serve.log();
-  const uint16_t port = PortOf(serve.log());
+  const uint16_t port = ServedPort(serve.log());
   const fs::path png = artifacts_ / "serve-viewer-take.png";
   fs::remove(png);
   int code = 0;

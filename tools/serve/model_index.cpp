@@ -276,7 +276,7 @@ std::shared_ptr<const FileContent> ModelIndex::Content(const ModelEntry& entry) 
     std::lock_guard lock(mutex_);
     if (auto it = cache_.find(key); it != cache_.end()) {
       lru_.splice(lru_.begin(), lru_, it->second);
-      return *it->second;
+      return it->second->second;
     }
   }
   // O_NOFOLLOW: the canonical path has no symlink left in it, so a link swapped in since the
@@ -305,18 +305,13 @@ std::shared_ptr<const FileContent> ModelIndex::Content(const ModelEntry& entry) 
   ::close(fd);
   if (entry.bytes > limits_.cache_bytes) return content;  // served, not kept
   std::lock_guard lock(mutex_);
-  if (auto it = cache_.find(key); it != cache_.end()) return *it->second;
-  lru_.push_front(content);
+  if (auto it = cache_.find(key); it != cache_.end()) return it->second->second;
+  lru_.emplace_front(key, content);
   cache_[key] = lru_.begin();
   cache_total_ += content->bytes.size();
   while (cache_total_ > limits_.cache_bytes && !lru_.empty()) {
-    const auto& victim = lru_.back();
-    cache_total_ -= victim->bytes.size();
-    for (auto c = cache_.begin(); c != cache_.end(); ++c)
-      if (c->second == std::prev(lru_.end())) {
-        cache_.erase(c);
-        break;
-      }
+    cache_total_ -= lru_.back().second->bytes.size();
+    cache_.erase(lru_.back().first);
     lru_.pop_back();
   }
   return content;

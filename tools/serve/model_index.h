@@ -77,8 +77,9 @@ class ModelIndex {
   std::shared_ptr<const IndexSnapshot> snapshot_;
   double snapshot_time_ = -1e9;
   std::map<std::string, ModelEntry> parsed_;  // by canonical path + etag: parse each version once
-  std::list<std::shared_ptr<const FileContent>> lru_;  // front = most recent
-  std::map<std::string, std::list<std::shared_ptr<const FileContent>>::iterator> cache_;  // by etag
+  using CacheList = std::list<std::pair<std::string, std::shared_ptr<const FileContent>>>;  // (key, bytes)
+  CacheList lru_;                                        // front = most recent
+  std::map<std::string, CacheList::iterator> cache_;     // by path + etag
   uint64_t cache_total_ = 0;
 };
 
