@@ -56,16 +56,20 @@ RiggedHand RigHand(engine::Context* ctx, const io::Mesh& scan, const HandLandmar
 
   if (options.playback_vertices > 0) {
     t0 = Clock::now();
-    io::HandModel playback;
-    playback.name = options.name + "-playback";
-    playback.layout = r.model.layout;
-    playback.joints = r.model.joints;
-    playback.extras_json = r.model.extras_json;
-    playback.mesh = SimplifySkinnedMesh(r.model.mesh, options.playback_vertices, &r.playback_report);
-    r.playback = std::move(playback);
+    r.playback = MakePlaybackModel(r.model, options.playback_vertices, &r.playback_report);
     r.simplify_ms = Ms(t0);
   }
   return r;
+}
+
+io::HandModel MakePlaybackModel(const io::HandModel& full, size_t target_vertices, SimplifyReport* report) {
+  io::HandModel playback;
+  playback.name = full.name + "-playback";
+  playback.layout = full.layout;
+  playback.joints = full.joints;
+  playback.extras_json = full.extras_json;
+  playback.mesh = SimplifySkinnedMesh(full.mesh, target_vertices, report);
+  return playback;
 }
 
 }  // namespace handrig

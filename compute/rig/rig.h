@@ -41,4 +41,9 @@ struct RiggedHand {
 RiggedHand RigHand(engine::Context* ctx, const io::Mesh& scan, const HandLandmarks& landmarks,
                    const RigHandOptions& options);
 
+// The playback copy of a rigged model: its mesh simplified to about target_vertices (same joints,
+// name + "-playback"). Needs only the finished model, so a caller may run it beside the full
+// model's encoding (RigHand runs it itself when RigHandOptions::playback_vertices > 0).
+io::HandModel MakePlaybackModel(const io::HandModel& full, size_t target_vertices, SimplifyReport* report = nullptr);
+
 }  // namespace handrig

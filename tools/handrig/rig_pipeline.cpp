@@ -4,7 +4,9 @@
 
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <filesystem>
+#include <thread>
 
 #include <nlohmann/json.hpp>
 
@@ -17,6 +19,7 @@
 #include "io/report/report.h"
 #include "io/text/utf8.h"
 #include "tools/figures/figures.h"
+#include "tools/handrig/peak_memory.h"
 
 namespace handrig::cli {
 
@@ -33,6 +36,7 @@ io::LandmarksReport MakeReport(const LoadedScan& scan, const RigRequest& request
   report.frame = "input";
   report.device = d.device;
   report.timings_ms = result.timings_ms;
+  report.peak_rss_mb = result.peak_rss_mb;
   nlohmann::json extras;
   extras["source"] = io::ValidUtf8(std::filesystem::path(scan.path).filename().string());  // JSON text is UTF-8
   extras["mode"] = request.landmarks.mode == LandmarkMode::Paper ? "paper" : "default";
@@ -95,7 +99,12 @@ RigWork AnalyseScan(const LoadedScan& scan, const RigRequest& request, engine::C
   RigWork work;
   RigResult& result = work.result;
   result.timings_ms["load"] = scan.load_ms;
+  const auto mark = [&](const char* stage) {
+    if (request.measure_memory) result.peak_rss_mb[stage] = TakePeakRssMb();
+  };
+  mark("start");  // from the process's start: loading the scan, opening the device
   result.landmarks = finder.Find(scan.mesh.positions, scan.mesh.indices, request.landmarks);
+  mark("landmarks");
   for (const auto& [name, ms] : result.landmarks.diagnostics.timings_ms) result.timings_ms[name] = ms;
   if (!request.model.empty()) {
     // lavapipe runs "GPU" passes on the same cores as the CPU reference, slower (bench_rig:
@@ -112,7 +121,8 @@ RigWork AnalyseScan(const LoadedScan& scan, const RigRequest& request, engine::C
                     : "skin weights computed by the CPU job");
     RigHandOptions options;
     options.layout = request.skeleton == "webxr" ? io::SkeletonLayout::WebXR : io::SkeletonLayout::Nested;
-    options.playback_vertices = request.target_vertices;
+    // The playback copy is made in FinishScan, beside the full model's Draco encoding.
+    options.playback_vertices = 0;
     options.name = io::ValidUtf8(std::filesystem::path(scan.path).stem().string());  // as extras["source"]
     options.extras_json = io::ReportToJson(MakeReport(scan, request, result));
     const auto t0 = std::chrono::steady_clock::now();
@@ -121,7 +131,7 @@ RigWork AnalyseScan(const LoadedScan& scan, const RigRequest& request, engine::C
     result.timings_ms["rig_skeleton"] = work.rigged->skeleton_ms;
     result.timings_ms["rig_graph"] = work.rigged->graph_ms;
     result.timings_ms["rig_weights"] = work.rigged->weights_ms;
-    if (work.rigged->playback) result.timings_ms["rig_simplify"] = work.rigged->simplify_ms;
+    mark("rig");
   } else {
     // The skeleton's checks on the landmarks, as `rig -o` runs them: with or without a model,
     // `rig` accepts and refuses the same scans.
@@ -134,6 +144,7 @@ RigWork AnalyseScan(const LoadedScan& scan, const RigRequest& request, engine::C
       result.written.push_back(figure.path.string());
     }
     result.timings_ms["figures"] = Ms(t0);
+    mark("figures");
   }
   return work;
 }
@@ -141,13 +152,46 @@ RigWork AnalyseScan(const LoadedScan& scan, const RigRequest& request, engine::C
 RigResult FinishScan(const LoadedScan& scan, const RigRequest& request, RigWork work) {
   RigResult result = std::move(work.result);
   if (work.rigged) {
-    // Both encodings before either file: a failure leaves neither.
+    // Both encodings before either file: a failure leaves neither. The full model's encode is the
+    // longest single-threaded stage; the playback copy (simplification, then its own encode) needs
+    // only the finished model, so it runs on a second thread beside it.
     auto t0 = std::chrono::steady_clock::now();
-    const std::vector<uint8_t> model = io::EncodeHandModelGlb(work.rigged->model, {}, &result.model_stats);
     std::vector<uint8_t> playback;
-    if (work.rigged->playback) playback = io::EncodeHandModelGlb(*work.rigged->playback, {}, &result.playback_stats);
+    double simplify_ms = 0, playback_encode_ms = 0;
+    std::exception_ptr playback_error;
+    std::thread side;
+    if (request.target_vertices > 0) {
+      side = std::thread([&] {
+        try {
+          const auto s0 = std::chrono::steady_clock::now();
+          const io::HandModel copy = MakePlaybackModel(work.rigged->model, request.target_vertices);
+          simplify_ms = Ms(s0);
+          const auto e0 = std::chrono::steady_clock::now();
+          playback = io::EncodeHandModelGlb(copy, {}, &result.playback_stats);
+          playback_encode_ms = Ms(e0);
+        } catch (...) {
+          playback_error = std::current_exception();
+        }
+      });
+    }
+    std::vector<uint8_t> model;
+    std::exception_ptr model_error;
+    try {
+      model = io::EncodeHandModelGlb(work.rigged->model, {}, &result.model_stats);
+    } catch (...) {
+      model_error = std::current_exception();
+    }
+    result.timings_ms["encode_full"] = Ms(t0);
+    if (side.joinable()) side.join();
+    if (model_error) std::rethrow_exception(model_error);
+    if (playback_error) std::rethrow_exception(playback_error);
     work.rigged.reset();  // the rig's arrays are no longer needed (a 5M-vertex rig is large)
     result.timings_ms["encode_model"] = Ms(t0);
+    if (request.target_vertices > 0) {
+      result.timings_ms["rig_simplify"] = simplify_ms;
+      result.timings_ms["encode_playback"] = playback_encode_ms;
+    }
+    if (request.measure_memory) result.peak_rss_mb["encode"] = TakePeakRssMb();
     t0 = std::chrono::steady_clock::now();
     io::WriteFileAtomically(request.model, model);
     result.written.push_back(request.model);
