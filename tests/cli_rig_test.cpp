@@ -167,8 +167,16 @@ TEST_F(CliRig, WritesTheModelThePlaybackCopyAndTheFigures) {
     EXPECT_GT(fs::file_size(figures / png), 10000u) << png;
   }
   const auto json = nlohmann::json::parse(std::ifstream(report));
-  for (const char* stage : {"rig", "rig_weights", "encode_model", "write_model", "figures"}) {
+  for (const char* stage :
+       {"rig", "rig_weights", "encode_model", "encode_full", "rig_simplify", "encode_playback", "write_model", "figures"}) {
     EXPECT_TRUE(json["timings_ms"].contains(stage)) << stage;
+  }
+  // Peak resident memory per stage (Linux tells it through /proc/self/status).
+  ASSERT_TRUE(json.contains("peak_rss_mb")) << json.dump();
+  for (const char* stage : {"start", "landmarks", "rig", "figures", "encode"}) {
+    ASSERT_TRUE(json["peak_rss_mb"].contains(stage)) << stage;
+    EXPECT_GT(json["peak_rss_mb"][stage].get<double>(), 1.0) << stage;
+    EXPECT_LT(json["peak_rss_mb"][stage].get<double>(), 8192.0) << stage;
   }
   const CommandRun inspect = Handrig("inspect " + model.string() + " --json");
   ASSERT_EQ(inspect.code, 0) << inspect.output;

@@ -38,6 +38,7 @@ LandmarksReport Sample() {
   r.frame = "input";
   r.device = "llvmpipe (LLVM 15.0.6, 256 bits)";
   r.timings_ms = {{"align", 1.5}, {"total", 20.25}};
+  r.peak_rss_mb = {{"load", 180.5}, {"encode", 1024.0}};
   r.extras_json = R"({"generator":{"seed":9,"nested":[1,2,{"a":null}]},"note":"free text"})";
   return r;
 }
@@ -72,6 +73,7 @@ TEST(Report, RoundTripKeepsEveryValueExactly) {
   EXPECT_EQ(out.frame, in.frame);
   EXPECT_EQ(out.device, in.device);
   EXPECT_EQ(out.timings_ms, in.timings_ms);
+  EXPECT_EQ(out.peak_rss_mb, in.peak_rss_mb);
   EXPECT_EQ(json::parse(out.extras_json), json::parse(in.extras_json));
   // Writing what was read gives the same bytes.
   EXPECT_EQ(ReportToJson(out), ReportToJson(in));
@@ -138,6 +140,8 @@ TEST(Report, EveryValidationErrorIsClear) {
       {"measurement not number", [](json& j) { j["measurements_mm"]["hand_length"] = "long"; }, "measurements_mm.hand_length"},
       {"timings not object", [](json& j) { j["timings_ms"] = 3; }, "timings_ms"},
       {"timing not number", [](json& j) { j["timings_ms"]["total"] = true; }, "timings_ms.total"},
+      {"peaks not object", [](json& j) { j["peak_rss_mb"] = "much"; }, "peak_rss_mb"},
+      {"peak not number", [](json& j) { j["peak_rss_mb"]["load"] = nullptr; }, "peak_rss_mb.load"},
       {"top level array", [](json& j) { j = json::array({1, 2}); }, "top level"},
   };
   for (const Broken& c : cases) {

@@ -9,6 +9,7 @@ add_executable(handrig
   handrig/cmd_generate.cpp
   handrig/cmd_rig.cpp
   handrig/device.cpp
+  handrig/peak_memory.cpp
   handrig/rig_pipeline.cpp)
 target_link_libraries(handrig PRIVATE handrig_engine CLI11::CLI11 spdlog::spdlog)
 target_link_libraries(handrig PRIVATE handrig_synth handrig_io_report handrig_io_mesh handrig_compute)
@@ -52,6 +53,11 @@ if(HANDRIG_BUILD_BENCHMARKS)
   target_compile_definitions(bench_batch PRIVATE HANDRIG_BIN_PATH="$<TARGET_FILE:handrig>")
   add_dependencies(bench_batch handrig)
   # Playback skinning (LBS, DQS): GPU pass vs a 2-thread CPU loop, per frame and under paced input.
+  add_executable(bench_scan bench/bench_scan.cpp)
+  target_link_libraries(bench_scan PRIVATE handrig_rig handrig_io_mesh CLI11::CLI11 nlohmann_json::nlohmann_json)
+  target_compile_definitions(bench_scan PRIVATE HANDRIG_BIN_PATH="$<TARGET_FILE:handrig>")
+  add_dependencies(bench_scan handrig)
+
   add_executable(bench_skin bench/bench_skin.cpp)
   target_link_libraries(bench_skin PRIVATE handrig_play CLI11::CLI11)
   # handrig serve on loopback: downloads/s vs a bare TCP server, live fan-out latency vs one client.

@@ -173,32 +173,39 @@ std::vector<uint8_t> EncodeHandModelGlb(const HandModel& model, const DracoOptio
   const ModelMesh& in = model.mesh;
   const size_t n = in.vertex_count();
 
-  // Canonical skin weights (unique joints, sorted, unused slots joint 0, float sums of 1).
-  std::vector<uint16_t> joints16 = in.joints;
-  std::vector<float> weights = in.weights;
-  CanonicalizeSkinWeights(joints16, weights, n, model.joints.size());
-  std::vector<uint8_t> joints8(joints16.begin(), joints16.end());  // 25 joints fit a byte
-
-  std::vector<float> normals = in.normals;
-  if (normals.empty()) {
-    normals.resize(in.positions.size());
-    ComputeVertexNormals(in.positions, n, in.indices, normals);
-  } else {
-    for (size_t v = 0; v < n; ++v) {
-      float* p = &normals[v * 3];
-      const double len = std::sqrt(double(p[0]) * p[0] + double(p[1]) * p[1] + double(p[2]) * p[2]);
-      if (!std::isfinite(len) || len < 1e-6) Fail("vertex " + std::to_string(v) + " has a zero or non-finite normal");
-      for (int k = 0; k < 3; ++k) p[k] = static_cast<float>(p[k] / len);
-    }
-  }
-
-  // The Draco mesh: one point per vertex, every attribute per point (identity mapping).
+  // The Draco mesh: one point per vertex, every attribute per point (identity mapping). Draco
+  // copies each attribute, so each temporary is dropped as soon as it is added (a 5M-vertex model's
+  // temporaries are 200 MB; the encoder's own peak is the process's peak).
   auto mesh = std::make_unique<draco::Mesh>();
   mesh->set_num_points(static_cast<uint32_t>(n));
   AddAttribute(*mesh, draco::GeometryAttribute::POSITION, 3, draco::DT_FLOAT32, in.positions.data());
-  AddAttribute(*mesh, draco::GeometryAttribute::NORMAL, 3, draco::DT_FLOAT32, normals.data());
-  AddAttribute(*mesh, draco::GeometryAttribute::JOINTS, 4, draco::DT_UINT8, joints8.data());
-  AddAttribute(*mesh, draco::GeometryAttribute::WEIGHTS, 4, draco::DT_FLOAT32, weights.data());
+  {
+    std::vector<float> normals = in.normals;
+    if (normals.empty()) {
+      normals.resize(in.positions.size());
+      ComputeVertexNormals(in.positions, n, in.indices, normals);
+    } else {
+      for (size_t v = 0; v < n; ++v) {
+        float* p = &normals[v * 3];
+        const double len = std::sqrt(double(p[0]) * p[0] + double(p[1]) * p[1] + double(p[2]) * p[2]);
+        if (!std::isfinite(len) || len < 1e-6) Fail("vertex " + std::to_string(v) + " has a zero or non-finite normal");
+        for (int k = 0; k < 3; ++k) p[k] = static_cast<float>(p[k] / len);
+      }
+    }
+    AddAttribute(*mesh, draco::GeometryAttribute::NORMAL, 3, draco::DT_FLOAT32, normals.data());
+  }
+  {
+    // Canonical skin weights (unique joints, sorted, unused slots joint 0, float sums of 1).
+    std::vector<uint16_t> joints16 = in.joints;
+    std::vector<float> weights = in.weights;
+    CanonicalizeSkinWeights(joints16, weights, n, model.joints.size());
+    {
+      const std::vector<uint8_t> joints8(joints16.begin(), joints16.end());  // 25 joints fit a byte
+      joints16 = {};
+      AddAttribute(*mesh, draco::GeometryAttribute::JOINTS, 4, draco::DT_UINT8, joints8.data());
+    }
+    AddAttribute(*mesh, draco::GeometryAttribute::WEIGHTS, 4, draco::DT_FLOAT32, weights.data());
+  }
   mesh->SetNumFaces(in.triangle_count());
   for (size_t t = 0; t < in.triangle_count(); ++t) {
     mesh->SetFace(draco::FaceIndex(static_cast<uint32_t>(t)),

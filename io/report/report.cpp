@@ -21,7 +21,7 @@ using nlohmann::ordered_json;
 
 constexpr std::string_view kReserved[] = {"units",          "frame",           "hand",      "device",
                                           "joints",         "fingers",         "to_paper_frame",
-                                          "measurements_mm", "timings_ms"};
+                                          "measurements_mm", "timings_ms",      "peak_rss_mb"};
 
 bool IsReserved(const std::string& key) {
   for (std::string_view r : kReserved) {
@@ -184,6 +184,14 @@ std::string ReportToJson(const LandmarksReport& report) {
     timings[k] = v;
   }
   j["timings_ms"] = std::move(timings);
+  if (!report.peak_rss_mb.empty()) {
+    ordered_json peaks = ordered_json::object();
+    for (const auto& [k, v] : report.peak_rss_mb) {
+      CheckFinite(v, "peak_rss_mb." + k);
+      peaks[k] = v;
+    }
+    j["peak_rss_mb"] = std::move(peaks);
+  }
 
   ordered_json extras;
   try {
@@ -283,6 +291,10 @@ LandmarksReport ReportFromJson(std::string_view text, const std::string& source)
   if (const auto it = j.find("timings_ms"); it != j.end()) {
     r.Object(*it, "timings_ms");
     for (auto t = it->begin(); t != it->end(); ++t) out.timings_ms[t.key()] = r.Number(t.value(), "timings_ms." + t.key());
+  }
+  if (const auto it = j.find("peak_rss_mb"); it != j.end()) {
+    r.Object(*it, "peak_rss_mb");
+    for (auto t = it->begin(); t != it->end(); ++t) out.peak_rss_mb[t.key()] = r.Number(t.value(), "peak_rss_mb." + t.key());
   }
 
   ordered_json extras = ordered_json::object();

@@ -5,7 +5,7 @@
 //  "fingers":{"thumb":{"tip":[x,y,z],"roots":[[x,y,z],[x,y,z]]}, ... index, middle, ring, little},
 //  "to_paper_frame":[16 numbers, row-major 4x4],
 //  "measurements_mm":{"hand_length":..,"hand_breadth":..,"thumb_length":.., ... "little_length":..},
-//  "timings_ms":{...}}
+//  "timings_ms":{...}, "peak_rss_mb":{...} (only where measured)}
 // plus any further top-level members (e.g. "generator":{...}), passed through untouched.
 #pragma once
 
@@ -29,6 +29,7 @@ struct LandmarksReport {
   std::string frame = "input";               // "input": the scan file's own coordinates; "paper": the canonical frame
   std::string device = "cpu";                // Vulkan device that ran the detection, or "cpu"
   std::map<std::string, double> timings_ms;  // stage name -> milliseconds
+  std::map<std::string, double> peak_rss_mb;  // stage name -> the process's peak resident memory during it (MB); empty: not measured
   std::string extras_json = "{}";            // a JSON object whose members are written at top level (e.g. "generator")
 };
 

@@ -60,6 +60,7 @@ void RunRig(const RigOptions& o, Globals& globals) {
   request.target_vertices = o.target_vertices;
   request.weights = o.weights;
   request.landmarks = ToLandmarkOptions(o);
+  request.measure_memory = true;
   auto ctx = OpenDevice(globals);
   LandmarkFinder finder(ctx.get());
   const RigResult result = RigLoadedScan(scan, request, ctx.get(), finder);

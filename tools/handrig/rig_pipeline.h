@@ -28,6 +28,7 @@ struct RigRequest {
   size_t target_vertices = 0;            // > 0: also MODEL.playback.glb, simplified to about this many vertices
   std::string weights = "auto";          // skin weights on: gpu | cpu | auto (the GPU unless the Vulkan device is a CPU)
   std::map<std::string, std::string> report_extras;  // extra top-level report members (JSON text), e.g. the input hash
+  bool measure_memory = false;           // the process's peak resident memory per stage into the report (one scan at a time)
 };
 
 // A loaded scan (loading is its own stage so callers can overlap it with other scans' work).
@@ -45,6 +46,7 @@ struct RigResult {
   io::GlbWriteStats model_stats;         // the model's sizes and quantisation (-o)
   io::GlbWriteStats playback_stats;      // the playback copy's (-o with target_vertices)
   std::map<std::string, double> timings_ms;  // per stage, including load and writing
+  std::map<std::string, double> peak_rss_mb;  // per stage, when measured (RigRequest::measure_memory)
 };
 
 // Between the two stages: what the device found and built.

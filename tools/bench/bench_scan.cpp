@@ -1,0 +1,217 @@
+// Scan to model against Draco alone (issue 17's table): `handrig rig` as a user runs it, and
+// Debian's `draco_encoder -cl 7 -qp 14` on the same PLY, interleaved in the same run, each a
+// process of its own: wall time (median) and peak RSS (wait4's ru_maxrss), the rig's stage times
+// from its report, and the model's size against draco_encoder's for positions + normals.
+//   bench_scan [--sizes 1,5] [--repeat 3] [--target-vertices 100000] [--keep DIR]
+// Sizes are millions of vertices of `handrig generate` scans (seed 7, paper frame).
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "compute/rig/normals.h"
+#include "io/mesh/mesh_io.h"
+
+extern char** environ;
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+struct ProcessRun {
+  double wall_s = 0;    // spawn to exit
+  double peak_mb = 0;   // ru_maxrss of the child
+  int status = -1;      // exit status (-1: killed or not started)
+};
+
+// argv[0] is the program (looked up on PATH); stdout and stderr go to /dev/null unless verbose.
+ProcessRun Run(const std::vector<std::string>& args, bool verbose) {
+  std::vector<char*> argv;
+  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  if (!verbose) {
+    posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+    posix_spawn_file_actions_addopen(&actions, 2, "/dev/null", O_WRONLY, 0);
+  }
+  ProcessRun r;
+  const auto t0 = Clock::now();
+  pid_t pid = 0;
+  const int err = posix_spawnp(&pid, argv[0], &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (err != 0) return r;
+  int status = 0;
+  rusage usage{};
+  if (wait4(pid, &status, 0, &usage) != pid) return r;
+  r.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  r.peak_mb = static_cast<double>(usage.ru_maxrss) / 1024.0;
+  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+// The scan with per-vertex normals, binary PLY: what draco_encoder compresses for the size row.
+void WritePlyWithNormals(const fs::path& path, const handrig::io::Mesh& mesh) {
+  std::vector<float> normals(mesh.positions.size());
+  handrig::ComputeVertexNormals(normals, mesh.positions, mesh.indices);
+  std::ofstream out(path, std::ios::binary);
+  out << "ply\nformat binary_little_endian 1.0\nelement vertex " << mesh.vertex_count()
+      << "\nproperty float x\nproperty float y\nproperty float z\nproperty float nx\nproperty float ny\nproperty float nz\n"
+      << "element face " << mesh.triangle_count() << "\nproperty list uchar uint vertex_indices\nend_header\n";
+  for (size_t v = 0; v < mesh.vertex_count(); ++v) {
+    out.write(reinterpret_cast<const char*>(&mesh.positions[3 * v]), 12);
+    out.write(reinterpret_cast<const char*>(&normals[3 * v]), 12);
+  }
+  for (size_t t = 0; t < mesh.triangle_count(); ++t) {
+    const unsigned char three = 3;
+    out.put(static_cast<char>(three));
+    out.write(reinterpret_cast<const char*>(&mesh.indices[3 * t]), 12);
+  }
+}
+
+struct Cell {
+  std::vector<double> wall, peak;
+  json report;  // the last run's report (handrig's commands)
+  void Add(const ProcessRun& r) {
+    wall.push_back(r.wall_s);
+    peak.push_back(r.peak_mb);
+  }
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app("scan to model against draco_encoder alone, same scans, same run");
+  std::vector<double> sizes = {1, 5};
+  int repeat = 3;
+  size_t target_vertices = 100000;
+  bool verbose = false;
+  std::string keep, handrig = HANDRIG_BIN_PATH, draco = "draco_encoder";
+  app.add_option("--sizes", sizes, "scan sizes, millions of vertices")->delimiter(',')->check(CLI::Range(0.05, 5.0));
+  app.add_option("--repeat", repeat, "runs of each command (the median is shown)")->check(CLI::Range(1, 50));
+  app.add_option("--target-vertices", target_vertices, "playback copy of the `rig -o --target-vertices` row");
+  app.add_option("--keep", keep, "work folder to keep (default: a temporary one, removed)");
+  app.add_option("--handrig", handrig, "the handrig binary");
+  app.add_option("--draco-encoder", draco, "the draco_encoder binary");
+  app.add_flag("-v", verbose, "show the commands' output");
+  CLI11_PARSE(app, argc, argv);
+
+  const fs::path dir = keep.empty() ? fs::temp_directory_path() / ("handrig-bench-scan-" + std::to_string(getpid())) : fs::path(keep);
+  fs::create_directories(dir);
+  std::printf("| scan | work | handrig median s | peak RSS MB | draco_encoder median s | its peak MB | ratio |\n");
+  std::printf("|---|---|---:|---:|---:|---:|---:|\n");
+  std::ostringstream stages, files;
+  for (const double millions : sizes) {
+    const auto vertices = static_cast<size_t>(millions * 1e6);
+    char label[32];
+    std::snprintf(label, sizeof label, "%gM", millions);
+    const fs::path scan = dir / (std::string("scan") + label + ".ply");
+    if (!fs::exists(scan) &&
+        Run({handrig, "-q", "generate", "-o", scan.string(), "--vertices", std::to_string(vertices), "--seed", "7"}, verbose)
+                .status != 0) {
+      std::fprintf(stderr, "bench_scan: handrig generate failed\n");
+      return 1;
+    }
+    const handrig::io::Mesh mesh = handrig::io::LoadMesh(scan.string());
+    const fs::path with_normals = dir / (std::string("scan") + label + "-normals.ply");
+    WritePlyWithNormals(with_normals, mesh);
+    const std::string model = (dir / "model.glb").string(), report = (dir / "report.json").string();
+    const std::string target = std::to_string(target_vertices);
+    // Each command's runs interleaved with the others', so load on the machine falls on all alike.
+    std::map<std::string, Cell> cells;
+    const std::vector<std::pair<std::string, std::vector<std::string>>> commands = {
+        {"draco", {draco, "-i", scan.string(), "-o", (dir / "scan.drc").string(), "-cl", "7", "-qp", "14"}},
+        {"draco_normals", {draco, "-i", with_normals.string(), "-o", (dir / "normals.drc").string(), "-cl", "7", "-qp", "14"}},
+        {"landmarks", {handrig, "-q", "rig", scan.string(), "--report", report}},
+        {"model", {handrig, "-q", "rig", scan.string(), "-o", model, "--report", report}},
+        {"model_playback", {handrig, "-q", "rig", scan.string(), "-o", model, "--report", report, "--target-vertices", target}},
+    };
+    for (int r = 0; r < repeat; ++r) {
+      for (const auto& [name, args] : commands) {
+        const ProcessRun run = Run(args, verbose);
+        if (run.status != 0) {
+          std::fprintf(stderr, "bench_scan: %s exited with %d\n", args[0].c_str(), run.status);
+          return 1;
+        }
+        Cell& cell = cells[name];
+        ProcessRun counted = run;
+        if (args[0] == handrig) {
+          // handrig resets the kernel's high-water mark between its stages (its report's
+          // peak_rss_mb), which also resets what wait4 sees: the peak is the largest stage's.
+          cell.report = json::parse(std::ifstream(report));
+          const json peaks = cell.report.value("peak_rss_mb", json::object());
+          for (const auto& [stage, mb] : peaks.items()) {
+            counted.peak_mb = std::max(counted.peak_mb, mb.get<double>());
+          }
+        }
+        cell.Add(counted);
+      }
+      if (r == 0) {
+        // Sizes from the first round (the files are the same every round): `model` is the
+        // playback run's full model, the same bytes as the plain `rig -o` run's.
+        const auto glb = fs::file_size(model), drc = fs::file_size(dir / "normals.drc");
+        const fs::path playback = dir / "model.playback.glb";
+        char line[256];
+        std::snprintf(line, sizeof line, "| %s | .glb with skin (full + playback %.2f MB) | %.2f MB | draco_encoder positions + normals | %.2f MB | %.2fx |\n",
+                      label, fs::exists(playback) ? fs::file_size(playback) / 1e6 : 0.0, glb / 1e6, drc / 1e6,
+                      static_cast<double>(glb) / static_cast<double>(drc));
+        files << line;
+      }
+    }
+    const double draco_s = Median(cells["draco"].wall), draco_mb = Median(cells["draco"].peak);
+    const auto row = [&](const char* work, const Cell& c) {
+      std::printf("| %s | %s | %.2f | %.0f | %.2f | %.0f | %.2fx |\n", label, work, Median(c.wall), Median(c.peak), draco_s,
+                  draco_mb, Median(c.wall) / draco_s);
+    };
+    row("landmarks only (`rig --report`)", cells["landmarks"]);
+    row("`rig -o --report`", cells["model"]);
+    row(("`rig -o --report --target-vertices " + target + "`").c_str(), cells["model_playback"]);
+    stages << "| " << label << " | ";
+    const json& report_json = cells["model_playback"].report;
+    const json timings = report_json.contains("timings_ms") ? report_json["timings_ms"] : json::object();
+    for (const auto& [stage, ms] : timings.items()) {
+      char part[96];
+      std::snprintf(part, sizeof part, "%s %.2f, ", stage.c_str(), ms.get<double>() / 1000.0);
+      stages << part;
+    }
+    stages << "| ";
+    const json peaks = report_json.value("peak_rss_mb", json::object());
+    for (const auto& [stage, mb] : peaks.items()) {
+      char part[96];
+      std::snprintf(part, sizeof part, "%s %.0f, ", stage.c_str(), mb.get<double>());
+      stages << part;
+    }
+    stages << "|\n";
+  }
+  std::printf("\n| scan | model size | handrig | peer | its size | ratio |\n|---|---|---:|---|---:|---:|\n%s",
+              files.str().c_str());
+  std::printf("\nstage times of the last `rig -o --target-vertices` run (s, from its report's timings_ms; "
+              "encode_full and rig_simplify + encode_playback run side by side; peak resident MB per stage, its peak_rss_mb):\n"
+              "| scan | stage s | stage peak MB |\n|---|---|---|\n%s",
+              stages.str().c_str());
+  if (keep.empty()) fs::remove_all(dir);
+  return 0;
+}
