@@ -1,6 +1,6 @@
 // handrig batch throughput: N generated scans rigged one stage after another (--sequential) and
 // pipelined (load / device / encode overlapping), in the same run, with where the time goes.
-//   bench_batch [--scans 20] [--vertices 1000000] [--jobs 1] [--figures] [--keep DIR]
+//   bench_batch [--scans 20] [--vertices 1000000] [--jobs 0] [--figures] [--keep DIR]
 #include <sys/wait.h>
 
 #include <CLI/CLI.hpp>
@@ -28,13 +28,13 @@ int Shell(const std::string& cmd) {
 
 int main(int argc, char** argv) {
   CLI::App app("handrig batch: pipelined against sequential, same scans, same run");
-  int scans = 20, jobs = 1;
+  int scans = 20, jobs = 0;
   size_t vertices = 1000000;
   bool figures = false;
   std::string keep, handrig = HANDRIG_BIN_PATH;
   app.add_option("--scans", scans, "generated scans")->check(CLI::Range(1, 1000));
   app.add_option("--vertices", vertices, "vertices per scan")->check(CLI::Range(size_t(20000), size_t(6000000)));
-  app.add_option("--jobs", jobs, "encoding threads of the pipelined run")->check(CLI::Range(1, 64));
+  app.add_option("--jobs", jobs, "encoding threads of the pipelined run (0: batch's default, one per core)")->check(CLI::Range(0, 64));
   app.add_flag("--figures", figures, "draw the figures too");
   app.add_option("--keep", keep, "work folder to keep (default: a temporary one, removed)");
   app.add_option("--handrig", handrig, "the handrig binary");

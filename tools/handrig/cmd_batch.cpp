@@ -45,7 +45,7 @@ using Clock = std::chrono::steady_clock;
 struct BatchOptions {
   std::string input;               // folder or manifest
   std::string out;                 // -o OUT_DIR
-  unsigned jobs = 1;               // --jobs: encoding/writing threads
+  unsigned jobs = 0;               // --jobs: encoding/writing threads (0: one per core)
   std::string shard = "0/1";       // --shard I/N
   bool merge = false;              // --merge: combine OUT_DIR's shard summaries
   bool sequential = false;         // --sequential: one stage after another (the benchmark's baseline)
@@ -455,13 +455,16 @@ int RunBatch(const BatchOptions& o, Globals& globals) {
   sigaction(SIGINT, &action, &old_int);
   sigaction(SIGTERM, &action, &old_term);
   g_signals = 0;
+  // Draco's encoder is single-threaded and most of a scan's time: one encoder per core keeps the
+  // cores busy while the device stage works on the next scan.
+  const unsigned jobs = o.jobs > 0 ? o.jobs : std::max(1u, std::thread::hardware_concurrency());
   const auto t0 = Clock::now();
   if (o.sequential) {
     for (size_t i = 0; i < scans.size() && g_signals == 0; ++i) {
       if (auto item = load(i); item && analyse(*item)) complete(*item);
     }
   } else {
-    StageQueue<Item> loaded(1), analysed(std::max(1u, o.jobs));
+    StageQueue<Item> loaded(1), analysed(jobs);
     std::thread loader([&] {
       for (size_t i = 0; i < scans.size() && g_signals == 0; ++i) {
         if (auto item = load(i)) loaded.Push(std::move(*item));
@@ -469,7 +472,7 @@ int RunBatch(const BatchOptions& o, Globals& globals) {
       loaded.Close();
     });
     std::vector<std::thread> finishers;
-    for (unsigned j = 0; j < std::max(1u, o.jobs); ++j) {
+    for (unsigned j = 0; j < jobs; ++j) {
       finishers.emplace_back([&] {
         while (auto item = analysed.Pop()) complete(*item);
       });
@@ -494,7 +497,7 @@ int RunBatch(const BatchOptions& o, Globals& globals) {
                   {"shard", {shard, shard_count}},
                   {"settings", settings},
                   {"pipeline", o.sequential ? "sequential" : "pipelined"},
-                  {"jobs", o.jobs},
+                  {"jobs", o.sequential ? 1u : jobs},
                   {"device", ctx ? ctx->info().name : std::string("cpu")},
                   {"wall_s", wall},
                   {"scans_per_minute", wall > 0 ? processed * 60.0 / wall : 0.0},
@@ -520,9 +523,10 @@ void AddBatchCommand(CLI::App& app, Globals& globals) {
   auto* cmd = app.add_subcommand("batch", "rig every scan of a folder or manifest: models, reports, figures, a summary");
   cmd->add_option("input", o->input, "folder of scans (searched recursively) or a manifest (one path per line)");
   cmd->add_option("-o,--output", o->out, "output folder: NAME.glb, NAME.json, NAME.figures/, summary.json/.csv")->required();
-  cmd->add_option("--jobs", o->jobs, "threads that encode and write models while the device works on the next scan")
-      ->check(CLI::Range(1u, 64u))
-      ->default_val(1);
+  cmd->add_option("--jobs", o->jobs,
+                  "threads that encode and write models while the device works on the next scan (0: one per core)")
+      ->check(CLI::Range(0u, 64u))
+      ->default_val(0);
   cmd->add_option("--shard", o->shard, "process only share I of N (0 <= I < N), for job arrays; then --merge")
       ->default_val("0/1");
   cmd->add_flag("--merge", o->merge, "combine the shard summaries in OUT_DIR into summary.json/.csv");
