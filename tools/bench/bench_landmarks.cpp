@@ -6,8 +6,11 @@
 // - iwer: hands built on IWER's WebXR poses: all 25 joints against them.
 // Usage: bench_landmarks [--source generator|makehuman|iwer|all] [--hands N] [--held-back N]
 //        [--vertices V] [--iwer-vertices V] [--seed S] [--device cpu|auto] [--mode default|paper]
-//        [--stability] [-v]
+//        [--stability] [--dump FILE] [-v]
+// --dump FILE writes, per hand, the finder's full answer (joints with 9 significant digits, the
+// joint sources, vertices and notes): a refactoring of the finder must leave it byte-identical.
 #include <algorithm>
+#include <cerrno>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -28,7 +31,7 @@ namespace {
 
 constexpr const char* kUsage =
     "usage: bench_landmarks [--source generator|makehuman|iwer|all] [--hands N] [--held-back N] [--vertices V] "
-    "[--iwer-vertices V] [--seed S] [--device cpu|auto] [--mode default|paper] [--stability] [-v]\n";
+    "[--iwer-vertices V] [--seed S] [--device cpu|auto] [--mode default|paper] [--stability] [--dump FILE] [-v]\n";
 constexpr uint64_t kHeldBackSeed = 90'000;  // generator seeds nobody tunes on
 
 void PrintHand(const bench::ScoredHand& r) {
@@ -46,6 +49,44 @@ void PrintHand(const bench::ScoredHand& r) {
               r.vertices, r.held_back ? ", held back" : "", r.ok ? (r.hand_right ? "ok" : "WRONG HAND") : r.error.c_str(),
               worst_tip, worst_along, worst >= 0 ? std::string(kJointNames[worst]).c_str() : "-", r.landmark_ms);
   for (const std::string& n : r.plausibility.notes) std::printf("      implausible: %s\n", n.c_str());
+}
+
+// One hand's landmarks, as exactly as printf("%.9g") tells them, for --dump.
+void DumpHand(std::FILE* out, const std::string& source, const std::string& name, bool held_back, LandmarkFinder& finder,
+              const io::Mesh& mesh, const LandmarkOptions& options) {
+  std::fprintf(out, "== %s %s%s\n", source.c_str(), name.c_str(), held_back ? " (held back)" : "");
+  LandmarkResult r;
+  try {
+    r = finder.Find(mesh.positions, mesh.indices, options);
+  } catch (const std::exception& e) {
+    std::fprintf(out, "refused: %s\n", e.what());
+    return;
+  }
+  const HandLandmarks& l = r.landmarks;
+  const LandmarkDiagnostics& d = r.diagnostics;
+  std::fprintf(out, "accepted: %s, units %s\n", l.hand == Handedness::Right ? "right" : "left", UnitsName(l.units));
+  for (int j = 0; j < kJointCount; ++j) {
+    std::fprintf(out, "%s %.9g %.9g %.9g u %.9g\n", std::string(kJointNames[j]).c_str(), l.joints[j].x, l.joints[j].y,
+                 l.joints[j].z, d.uncertainty_mm[j]);
+  }
+  for (int f = 0; f < kFingerCount; ++f) {
+    const auto& fl = l.fingers[f];
+    const FingerProfile& fp = d.fingers[f];
+    std::fprintf(out, "%s tip %.9g %.9g %.9g roots %.9g %.9g %.9g | %.9g %.9g %.9g v %u %u %u bins %u s %.9g %.9g %.9g %.9g from %d%d%d\n",
+                 std::string(kFingerNames[f]).c_str(), fl.tip.x, fl.tip.y, fl.tip.z, fl.roots[0].x, fl.roots[0].y,
+                 fl.roots[0].z, fl.roots[1].x, fl.roots[1].y, fl.roots[1].z, d.tip_vertex[f], d.root_vertex[f][0],
+                 d.root_vertex[f][1], fp.bins, fp.joint_s[0], fp.joint_s[1], fp.joint_s[2], fp.joint_s[3],
+                 int(fp.from_profile[0]), int(fp.from_profile[1]), int(fp.from_profile[2]));
+  }
+  std::fprintf(out, "frame");
+  for (int c = 0; c < 4; ++c) {
+    for (int k = 0; k < 4; ++k) std::fprintf(out, " %.9g", l.to_paper_frame[c][k]);
+  }
+  std::fprintf(out, "\norigin %.9g %.9g %.9g wrist_z %.9g key %d %.9g %.9g bins %zu wrist_from_proportions %d\n", d.origin.x,
+               d.origin.y, d.origin.z, d.wrist_z, int(d.key), d.key_min, d.key_max, d.envelope.size(),
+               int(d.wrist_from_proportions));
+  for (const auto& [k, v] : l.measurements_mm) std::fprintf(out, "measure %s %.9g\n", k.c_str(), v);
+  for (const std::string& n : d.notes) std::fprintf(out, "note %s\n", n.c_str());
 }
 
 // Stability over one source's hands: per variant the largest joint move of each hand.
@@ -100,7 +141,7 @@ int main(int argc, char** argv) {
   size_t vertices = 200'000, iwer_vertices = 150'000;
   uint64_t seed = 1000;
   bool cpu = false, verbose = false, stability = false;
-  std::string source = "generator";
+  std::string source = "generator", dump_path;
   LandmarkOptions options;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -114,6 +155,7 @@ int main(int argc, char** argv) {
     else if (a == "--mode") options.mode = next() == "paper" ? LandmarkMode::Paper : LandmarkMode::Default;
     else if (a == "--source") source = next();
     else if (a == "--stability") stability = true;
+    else if (a == "--dump") dump_path = next();
     else if (a == "-v") verbose = true;
     else {
       std::fputs(kUsage, stderr);
@@ -123,6 +165,14 @@ int main(int argc, char** argv) {
   if (source != "generator" && source != "makehuman" && source != "iwer" && source != "all") {
     std::fputs(kUsage, stderr);
     return 2;
+  }
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> dump(nullptr, &std::fclose);
+  if (!dump_path.empty()) {
+    dump.reset(std::fopen(dump_path.c_str(), "w"));
+    if (!dump) {
+      std::fprintf(stderr, "bench_landmarks: cannot write %s: %s\n", dump_path.c_str(), std::strerror(errno));
+      return 1;
+    }
   }
   spdlog::set_level(spdlog::level::warn);
   std::unique_ptr<engine::Context> ctx;
@@ -143,9 +193,10 @@ int main(int argc, char** argv) {
       r.held_back = is_held;
       if (verbose || !r.ok) PrintHand(r);
       (is_held ? held : tune).push_back(r);
-      if (stability) {
+      if (stability || dump) {
         const synth::GeneratedHand g = synth::GenerateHand(params);
-        stab.Add(r.name, bench::CheckStability(g.mesh, g.truth->units, finder, options, 7));
+        if (dump) DumpHand(dump.get(), "generator", r.name, is_held, finder, g.mesh, options);
+        if (stability) stab.Add(r.name, bench::CheckStability(g.mesh, g.truth->units, finder, options, 7));
       }
     }
     print_group("generator: " + std::to_string(tune.size()) + " varied hands of ~" + std::to_string(vertices) + " vertices", tune);
@@ -166,6 +217,7 @@ int main(int argc, char** argv) {
       bench::ScoredHand r = bench::ScoreTestHand(h, finder, options);
       if (verbose || !r.ok || !r.hand_right) PrintHand(r);
       (spec.held_back ? held : tune).push_back(r);
+      if (dump) DumpHand(dump.get(), src, h.name, spec.held_back, finder, h.mesh, options);
       if (stability) stab.Add(h.name, bench::CheckStability(h.mesh, h.units, finder, options, 7));
     }
     const std::string what = src == "makehuman" ? "MakeHuman-derived (tips vs surface tips; joints: plausibility)"
