@@ -11,6 +11,17 @@ add_library(handrig_compute STATIC
   mesh_boundary.cpp
   flat_cap.cpp
   envelope_dips.cpp
+  landmark_stages/stage_common.cpp
+  landmark_stages/align.cpp
+  landmark_stages/wrist.cpp
+  landmark_stages/hand_boundary.cpp
+  landmark_stages/tips_and_webs.cpp
+  landmark_stages/finger_lines.cpp
+  landmark_stages/palm_side.cpp
+  landmark_stages/finger_profiles.cpp
+  landmark_stages/joints.cpp
+  landmark_stages/plausibility.cpp
+  landmark_stages/output.cpp
   landmark_finder.cpp)
 target_include_directories(handrig_compute PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(handrig_compute PUBLIC handrig_engine handrig_shaders glm::glm Threads::Threads PRIVATE Eigen3::Eigen)

@@ -1,0 +1,91 @@
+#include "compute/landmark_stages/finger_lines.h"
+
+#include "compute/frame.h"
+#include "compute/moments.h"
+
+namespace handrig::stages {
+
+dvec3 DistalAxis(std::span<const float> framed, const std::array<uint32_t, 5>& tip_vertices, int f, const dvec3& towards,
+                 double radius, dvec3* centre) {
+  auto P = [&](uint32_t v) { return Framed(framed, v); };
+  // Vertices within `radius` of this tip, nearer to it than to any other tip, and within a
+  // finger's radius of the current axis; the axis refitted to them (principal axis) a few times,
+  // starting from the line towards `towards` (a web beside the finger's base).
+  std::array<dvec3, 5> tips;
+  for (int g = 0; g < 5; ++g) tips[g] = P(tip_vertices[g]);
+  const size_t n = framed.size() / 3;
+  // Candidates once: within the sphere and in this tip's Voronoi cell.
+  std::vector<uint32_t> near;
+  for (size_t i = 0; i < n; ++i) {
+    const dvec3 q = P(static_cast<uint32_t>(i));
+    const double d = glm::length(q - tips[f]);
+    if (d > radius) continue;
+    bool nearest = true;
+    for (int g = 0; g < 5 && nearest; ++g) {
+      if (g != f && glm::length(q - tips[g]) < d) nearest = false;
+    }
+    if (nearest) near.push_back(static_cast<uint32_t>(i));
+  }
+  dvec3 axis = glm::normalize(tips[f] - towards), through = tips[f];
+  *centre = tips[f];
+  for (int iteration = 0; iteration < 4; ++iteration) {
+    double s[10] = {};
+    for (uint32_t v : near) {
+      const dvec3 q = P(v);
+      const dvec3 rel = q - through;
+      if (glm::length(rel - glm::dot(rel, axis) * axis) > 12.0) continue;
+      s[0] += 1; s[1] += q.x; s[2] += q.y; s[3] += q.z;
+      s[4] += q.x * q.x; s[5] += q.x * q.y; s[6] += q.x * q.z; s[7] += q.y * q.y; s[8] += q.y * q.z; s[9] += q.z * q.z;
+    }
+    if (s[0] < 20) break;
+    const PrincipalAxes pa = PrincipalAxesOf(MomentsFromSums(s));
+    dvec3 next = pa.axes[0];
+    if (glm::dot(tips[f] - pa.mean, next) < 0) next = -next;
+    axis = next;
+    through = pa.mean;
+    *centre = pa.mean;
+  }
+  return axis;
+}
+
+bool FingerLinesJob::Validate() const {
+  const size_t n = framed.size() / 3;
+  if (framed.size() % 3 != 0 || n == 0 || !strategy || !output) return false;
+  for (int f = 0; f < 5; ++f) {
+    if (tips[f] >= n || roots[f][0] >= n || roots[f][1] >= n) return false;
+  }
+  return true;
+}
+
+void FingerLinesJob::Run() const {
+  FingerLinesOutput& out = *output;
+  out.roots = roots;
+  auto P = [&](uint32_t v) { return Framed(framed, v); };
+  auto note = [&](const std::string& s) {
+    if (notes) notes->push_back(s);
+  };
+  for (int f = 0; f < 5; ++f) out.bases[f] = 0.5 * (P(out.roots[f][0]) + P(out.roots[f][1]));
+  if (strategy->mirrored_outer_roots) {
+    // The roots without a web (thumb radial, little ulnar), and the index's base on its radial
+    // side: across the finger from its one web, as far from the finger's axis as the web is (its
+    // mirror image through the axis, on the surface). The axis comes from the finger's own
+    // distal part (the vertex-count rule above is the paper's; it drifts on real hands).
+    auto mirrored = [&](int f, int web_vertex, uint32_t* vertex) {
+      const dvec3 tip = P(tips[f]), web = P(web_vertex);
+      dvec3 centre;
+      const dvec3 axis = DistalAxis(framed, tips, f, web, 0.6 * glm::length(tip - web), &centre);
+      const dvec3 level = centre + glm::dot(web - centre, axis) * axis;
+      const dvec3 target = 2.0 * level - web;
+      *vertex = NearestVertex(framed, target, 15.0);
+      return level;
+    };
+    uint32_t v = UINT32_MAX;
+    out.bases[0] = mirrored(0, out.roots[0][1], &v);
+    if (v != UINT32_MAX) out.roots[0][0] = v; else note("the thumb's outer root kept the paper's vertex-count rule");
+    out.bases[4] = mirrored(4, out.roots[4][0], &v);
+    if (v != UINT32_MAX) out.roots[4][1] = v; else note("the little finger's outer root kept the paper's vertex-count rule");
+    out.bases[1] = mirrored(1, out.roots[1][1], &v);
+  }
+}
+
+}  // namespace handrig::stages

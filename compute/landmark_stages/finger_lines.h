@@ -1,0 +1,39 @@
+// Stage 5, finger lines (paper step 2.1): where each finger's line starts, the midpoint of its
+// roots. Default mode: the roots without a web (thumb radial, little ulnar) and the index's
+// radial base are mirrored across the finger's own distal axis from its one web.
+#pragma once
+
+#include <array>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "compute/landmark_stages/stage_common.h"
+#include "compute/landmark_stages/strategy.h"
+
+namespace handrig::stages {
+
+struct FingerLinesOutput {
+  std::array<dvec3, 5> bases{};                    // per finger: where its line starts, paper frame
+  std::array<std::array<uint32_t, 2>, 5> roots{};  // the roots, outer ones replaced where mirrored
+};
+
+struct FingerLinesJob {
+  std::span<const float> framed;                           // paper-frame xyz per vertex
+  std::array<uint32_t, 5> tips{};                          // tip vertices, thumb..little (TipsAndWebsJob)
+  std::array<std::array<uint32_t, 2>, 5> roots{};          // root vertices, radial side first (TipsAndWebsJob)
+  const LandmarkStrategy* strategy = nullptr;              // whether outer roots are mirrored
+  FingerLinesOutput* output = nullptr;                     // out
+  std::vector<std::string>* notes = nullptr;               // out, optional: where the vertex-count rule was kept
+
+  bool Validate() const;
+  void Run() const;
+};
+
+// Principal axis (towards the tip) and centroid of finger f's distal part: the vertices within
+// `radius` of its tip that are nearer to it than to any other tip, refitted from the line
+// towards `towards` a few times.
+dvec3 DistalAxis(std::span<const float> framed, const std::array<uint32_t, 5>& tip_vertices, int f, const dvec3& towards,
+                 double radius, dvec3* centre);
+
+}  // namespace handrig::stages

@@ -1,0 +1,428 @@
+#include "compute/landmark_stages/joints.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "compute/landmark_stages/anatomy.h"
+#include "compute/peaks.h"
+
+namespace handrig::stages {
+
+bool JointsJob::Validate() const {
+  const size_t n = framed.size() / 3;
+  if (framed.size() % 3 != 0 || n == 0 || indices.size() % 3 != 0 || !fingers || !axial || !strategy || !output) return false;
+  for (int f = 0; f < 5; ++f) {
+    const FingerProfile& fp = (*fingers)[f];
+    if (tips[f] >= n || fp.bins < 3 || fp.t_max.size() != fp.bins || fp.t_min.size() != fp.bins || fp.w_max.size() != fp.bins ||
+        fp.w_min.size() != fp.bins || fp.count.size() != fp.bins) {
+      return false;
+    }
+  }
+  return true;
+}
+
+// Where the line through q along y meets triangle p0 p1 p2: barycentric in the xz plane, with
+// half-open edges so that a line through an edge meets one of its two triangles.
+static bool CrossingY(const dvec3& q, const dvec3& p0, const dvec3& p1, const dvec3& p2, double* y) {
+  const double d = (p1.x - p0.x) * (p2.z - p0.z) - (p2.x - p0.x) * (p1.z - p0.z);
+  if (d == 0) return false;
+  const double u = ((q.x - p0.x) * (p2.z - p0.z) - (p2.x - p0.x) * (q.z - p0.z)) / d;
+  const double v = ((p1.x - p0.x) * (q.z - p0.z) - (q.x - p0.x) * (p1.z - p0.z)) / d;
+  if (u < 0 || v < 0 || u + v >= 1) return false;
+  *y = p0.y + u * (p1.y - p0.y) + v * (p2.y - p0.y);
+  return true;
+}
+
+void MoveMcpsInside(std::span<const float> framed, std::span<const uint32_t> indices,
+                    std::array<std::array<dvec3, 4>, 5>& joints, std::vector<std::string>* notes) {
+  if (indices.empty()) return;
+  auto P = [&](uint32_t v) { return Framed(framed, v); };
+  // The MCPs: joints[f][0] for the fingers, joints[0][1] for the thumb.
+  std::array<dvec3*, 5> joint{};
+  for (int f = 0; f < 5; ++f) joint[f] = f == 0 ? &joints[0][1] : &joints[f][0];
+  // Where the line through each point along y (across the flat hand, so it does not leave through
+  // the scan's cut at the forearm) crosses the surface: sorted, consecutive pairs bound the
+  // stretches of the hand's inside along it.
+  std::array<std::vector<double>, 5> crossings;
+  const size_t tris = indices.size() / 3;
+  for (size_t t = 0; t < tris; ++t) {
+    const dvec3 p0 = P(indices[3 * t]), p1 = P(indices[3 * t + 1]), p2 = P(indices[3 * t + 2]);
+    const double xlo = std::min({p0.x, p1.x, p2.x}), xhi = std::max({p0.x, p1.x, p2.x});
+    const double zlo = std::min({p0.z, p1.z, p2.z}), zhi = std::max({p0.z, p1.z, p2.z});
+    for (int f = 0; f < 5; ++f) {
+      const dvec3 q = *joint[f];
+      double y;
+      if (q.x < xlo || q.x > xhi || q.z < zlo || q.z > zhi || !CrossingY(q, p0, p1, p2, &y)) continue;
+      crossings[f].push_back(y);
+    }
+  }
+  for (int f = 0; f < 5; ++f) {
+    std::vector<double>& c = crossings[f];
+    if (c.size() < 2 || c.size() % 2) continue;  // no closed stretch to hold it in
+    std::sort(c.begin(), c.end());
+    dvec3& q = *joint[f];
+    // The stretch that holds the point, or the nearest one.
+    size_t best = 0;
+    double best_d = 1e300;
+    for (size_t k = 0; k + 1 < c.size(); k += 2) {
+      const double d = q.y < c[k] ? c[k] - q.y : q.y > c[k + 1] ? q.y - c[k + 1] : 0.0;
+      if (d < best_d) best_d = d, best = k;
+    }
+    // Held at least 30 % of the stretch's depth in from either skin (a joint centre sits about
+    // mid-depth): a clamp, so a point near the skin moves continuously with the surface instead of
+    // jumping in once it crosses it.
+    const double lo = c[best], hi = c[best + 1], margin = 0.3 * (hi - lo);
+    const double y = std::clamp(q.y, lo + margin, hi - margin);
+    if (best_d > 0) {
+      if (notes) notes->push_back(std::string("the ") + std::string(kFingerNames[f]) + " MCP continued from the finger's line lay outside the surface and was moved in");
+    }
+    q.y = y;
+  }
+}
+
+void JointsJob::Run() const {
+  JointsOutput& out = *output;
+  auto P = [&](uint32_t v) { return Framed(framed, v); };
+  auto note = [&](const std::string& s) {
+    if (notes) notes->push_back(s);
+  };
+  auto& joints = out.joints;
+  dvec3& wrist = out.wrist;
+  out.tips = tips;
+  out.wrist_from_proportions = false;
+  wrist = WristCentre(framed, *axial, knee_z);
+  for (int f = 0; f < 5; ++f) {
+    FingerProfile& fp = (*fingers)[f];
+    const ProfileAxis& ax = fp.axis;
+    const uint32_t bins = fp.bins;
+    const double ds = (ax.s_max - ax.s_min) / bins;
+    const dvec3 tip = P(out.tips[f]);
+    const dvec3 o(ax.origin), a(ax.axis), t(ax.t_dir), w(ax.w_dir);
+    const double s_tip = glm::dot(tip - o, a);
+    const double line = std::max(1.0, s_tip);
+    auto s_of = [&](int b) { return ax.s_min + (b + 0.5) * ds; };
+    auto bin_of = [&](double s) { return std::clamp(static_cast<int>((s - ax.s_min) / ds), 0, static_cast<int>(bins) - 1); };
+
+    // Finger norm along the Finger boundary: dorsal D(s) = t_max and palmar P(s) = -t_min, the
+    // distances of the two silhouettes from the finger's line. Joints are where the palmar skin
+    // dips (flexion creases) and the dorsal skin bulges (knuckles): local extrema of the Finger
+    // norm, made robust by comparing each side with its own trend (5 mm) after light smoothing.
+    // A bin is usable when it holds a fair share of a section's vertices (as the finger's free
+    // part has them: the palm's sections hold many more).
+    std::vector<uint32_t> nonzero;
+    for (uint32_t b = 0; b < bins; ++b) {
+      const double sb = ax.s_min + (b + 0.5) * ds;
+      if (fp.count[b] && sb > s_tip - 0.8 * line && sb < s_tip - 0.1 * line) nonzero.push_back(fp.count[b]);
+    }
+    uint32_t median = 0;
+    if (!nonzero.empty()) {
+      std::nth_element(nonzero.begin(), nonzero.begin() + nonzero.size() / 2, nonzero.end());
+      median = nonzero[nonzero.size() / 2];
+    }
+    const uint32_t min_count = std::max<uint32_t>(6, median / 4);
+    std::vector<uint8_t> ok(bins);
+    std::vector<float> dors(bins), palm(bins);
+    for (uint32_t b = 0; b < bins; ++b) {
+      ok[b] = fp.count[b] >= min_count;
+      dors[b] = ok[b] ? fp.t_max[b] : 0;
+      palm[b] = ok[b] ? -fp.t_min[b] : 0;
+    }
+    std::vector<uint8_t> ok1, ok2;
+    const auto d_fine = SmoothMissing(dors, ok, static_cast<float>(0.6 / ds), false, &ok1);
+    const auto p_fine = SmoothMissing(palm, ok, static_cast<float>(0.6 / ds), false, &ok1);
+    const auto d_trend = SmoothMissing(dors, ok, static_cast<float>(5.0 / ds), false, &ok2);
+    const auto p_trend = SmoothMissing(palm, ok, static_cast<float>(5.0 / ds), false, &ok2);
+    std::vector<float> cue(bins, 0.0f);
+    std::vector<uint8_t> cue_ok(bins, 0);
+    for (uint32_t b = 0; b < bins; ++b) {
+      cue_ok[b] = ok1[b] && ok2[b];
+      if (cue_ok[b]) cue[b] = (d_fine[b] - d_trend[b]) - (p_fine[b] - p_trend[b]);  // knuckle height + crease depth
+    }
+    // Where an extremum of the cue lies, between bins: the vertex of the parabola through it and
+    // its neighbours, so that a peak shared by two bins moves continuously with the surface.
+    auto cue_s = [&](int b) {
+      const double l = cue[b - 1], c = cue[b], r = cue[b + 1], den = l - 2.0 * c + r;
+      const double off = den < -1e-12 ? std::clamp(0.5 * (l - r) / den, -0.5, 0.5) : 0.0;
+      return s_of(b) + off * ds;
+    };
+    // The cue's extrema in [lo, hi] above the 0.15 mm noise floor: their strength (the largest;
+    // < 0 when there is none) and their position, a soft arg-max (extrema within ~0.05 mm of the
+    // strongest share the position), so that two nearly equal creases do not make the joint jump
+    // from one to the other when a few micrometres of noise swap their order.
+    struct Cue {
+      double s = 0, strength = -1;
+    };
+    auto best_cue = [&](double lo, double hi) {
+      std::vector<std::pair<double, double>> peaks;  // (strength, position)
+      for (int b = 1; b + 1 < static_cast<int>(bins); ++b) {
+        const double sb = s_of(b);
+        if (sb < lo || sb > hi || !cue_ok[b] || !cue_ok[b - 1] || !cue_ok[b + 1]) continue;
+        if (cue[b] >= cue[b - 1] && cue[b] > cue[b + 1] && cue[b] > 0.15f) peaks.emplace_back(cue[b], cue_s(b));
+      }
+      Cue out;
+      if (peaks.empty()) return out;
+      for (const auto& p : peaks) out.strength = std::max(out.strength, p.first);
+      double sum = 0, ws = 0;
+      for (const auto& [v, sp] : peaks) {
+        const double wgt = std::exp((v - out.strength) / 0.05);
+        sum += wgt * sp;
+        ws += wgt;
+      }
+      out.s = sum / ws;
+      return out;
+    };
+    // A joint from its cue, weighted by the cue's strength against the prior: a cue just above
+    // the noise floor moves the joint only a little from the prior, so that noise which lifts a
+    // cue over the floor or drops it moves the joint continuously. `weight` (0..1) says how much
+    // the cue decided.
+    auto placed = [&](const Cue& c, double prior, double* weight) {
+      *weight = c.strength > 0 ? std::clamp((c.strength - 0.15) / 0.25, 0.0, 1.0) : 0.0;
+      return prior + *weight * (c.s - prior);
+    };
+    std::array<double, 3> weight{};
+    // Joint positions along the finger (s), proximal first: [0] MCP (thumb CMC), [1] PIP (thumb
+    // MCP), [2] DIP (thumb IP).
+    std::array<double, 3> sj{};
+    if (f > 0) {
+      // DIP and PIP: creases/knuckles within windows around the anatomical priors, measured
+      // from the tip by the phalanges' lengths for this hand's size (not as fractions of the
+      // line to the roots, whose height varies with the spread: adducted fingers raise the webs).
+      const double dp = kDistalLength[f] * hand_scale, mp = kMiddleLength[f] * hand_scale;
+      const double s_dip_prior = s_tip - dp, s_pip_prior = s_tip - dp - mp;
+      sj[2] = placed(best_cue(s_tip - 1.5 * dp, s_tip - 0.6 * dp), s_dip_prior, &weight[2]);
+      sj[1] = placed(best_cue(std::min(sj[2], s_dip_prior) - 1.45 * mp, sj[2] - 0.55 * mp), sj[2] - mp, &weight[1]);
+      // MCP: under the palm the skin shows it poorly (the knuckle is broad, the palmar side is
+      // the palm's); its distance from the PIP follows the middle phalanx by the published
+      // proximal/middle phalanx ratio.
+      sj[0] = sj[1] - kProximalToMiddle[f] * (sj[2] - sj[1]);
+    } else {
+      // Thumb: IP crease near its prior; MCP from the IP by the proximal/distal ratio, refined
+      // by the MCP crease nearby; CMC from the MCP by the metacarpal/proximal ratio.
+      const double dp = kDistalLength[0] * hand_scale;
+      const double s_ip_prior = s_tip - dp;
+      sj[2] = placed(best_cue(s_tip - 1.5 * dp, s_tip - 0.6 * dp), s_ip_prior, &weight[2]);
+      const double pp = kThumbProximalToDistal * (s_tip - sj[2]);
+      const double s_mcp_ratio = sj[2] - pp;
+      sj[1] = placed(best_cue(s_mcp_ratio - 0.15 * pp, s_mcp_ratio + 0.15 * pp), s_mcp_ratio, &weight[1]);
+      sj[0] = sj[1] - kThumbMetacarpalToProximal * (sj[2] - sj[1]);
+    }
+
+    // Centres inside the finger (bones pivot there, not on the skin).
+    // Free part of the finger: midway between the silhouettes, averaged over +-2 bins.
+    auto section_centre = [&](double s, double* tc, double* wc) {
+      const int b0 = bin_of(s);
+      double st = 0, sw = 0;
+      int n = 0;
+      for (int k = -2; k <= 2; ++k) {
+        const int bb = b0 + k;
+        if (bb < 0 || bb >= static_cast<int>(bins) || !ok[bb]) continue;
+        st += 0.5 * (fp.t_max[bb] + fp.t_min[bb]);
+        sw += 0.5 * (fp.w_max[bb] + fp.w_min[bb]);
+        ++n;
+      }
+      *tc = n ? st / n : 0;
+      *wc = n ? sw / n : 0;
+    };
+    // Under the palm: the proximal phalanx's centre line (a fit of section centres along it),
+    // continued to s.
+    auto continued_centre = [&](double s, double s_lo, double s_hi, double* tc, double* wc) {
+      double n = 0, ms = 0, mt = 0, mw = 0;
+      for (uint32_t bb = 0; bb < bins; ++bb) {
+        const double sb = s_of(bb);
+        if (sb < s_lo || sb > s_hi || !ok[bb]) continue;
+        n += 1;
+        ms += sb;
+        mt += 0.5 * (fp.t_max[bb] + fp.t_min[bb]);
+        mw += 0.5 * (fp.w_max[bb] + fp.w_min[bb]);
+      }
+      if (n < 4) {
+        section_centre(s, tc, wc);
+        return;
+      }
+      ms /= n;
+      mt /= n;
+      mw /= n;
+      double sxx = 0, sxt = 0, sxw = 0;
+      for (uint32_t bb = 0; bb < bins; ++bb) {
+        const double sb = s_of(bb);
+        if (sb < s_lo || sb > s_hi || !ok[bb]) continue;
+        sxx += (sb - ms) * (sb - ms);
+        sxt += (sb - ms) * (0.5 * (fp.t_max[bb] + fp.t_min[bb]) - mt);
+        sxw += (sb - ms) * (0.5 * (fp.w_max[bb] + fp.w_min[bb]) - mw);
+      }
+      *tc = mt + (sxx > 1e-9 ? sxt / sxx : 0) * (s - ms);
+      *wc = mw + (sxx > 1e-9 ? sxw / sxx : 0) * (s - ms);
+    };
+    auto centre_at = [&](double s) {
+      double tc = 0, wc = 0;
+      section_centre(s, &tc, &wc);
+      return o + s * a + tc * t + wc * w;
+    };
+    // The direction of the back of the finger over [s_lo, s_hi], in the finger's (axis, t) plane:
+    // the dorsal silhouette is the finger's own skin right up to the knuckle, while the palmar
+    // one turns into the web and the palm.
+    auto dorsal_direction = [&](double s_lo, double s_hi) {
+      double n = 0, ms = 0, mt = 0;
+      for (uint32_t bb = 0; bb < bins; ++bb) {
+        const double sb = s_of(bb);
+        if (sb < s_lo || sb > s_hi || !ok[bb]) continue;
+        n += 1;
+        ms += sb;
+        mt += fp.t_max[bb];
+      }
+      if (n < 4) return a;
+      ms /= n;
+      mt /= n;
+      double sxx = 0, sxt = 0;
+      for (uint32_t bb = 0; bb < bins; ++bb) {
+        const double sb = s_of(bb);
+        if (sb < s_lo || sb > s_hi || !ok[bb]) continue;
+        sxx += (sb - ms) * (sb - ms);
+        sxt += (sb - ms) * (fp.t_max[bb] - mt);
+      }
+      return glm::normalize(a + (sxx > 1e-9 ? sxt / sxx : 0.0) * t);
+    };
+    // The centre line's direction over [s_lo, s_hi] (3-D, from proximal to distal).
+    auto centre_direction = [&](double s_lo, double s_hi) {
+      double tc0 = 0, wc0 = 0, tc1 = 0, wc1 = 0;
+      continued_centre(s_lo, s_lo, s_hi, &tc0, &wc0);
+      continued_centre(s_hi, s_lo, s_hi, &tc1, &wc1);
+      const dvec3 d = (s_hi - s_lo) * a + (tc1 - tc0) * t + (wc1 - wc0) * w;
+      return glm::length(d) > 1e-9 ? glm::normalize(d) : a;
+    };
+    if (f > 0) {
+      const dvec3 pip = centre_at(sj[1]), dip = centre_at(sj[2]);
+      // MCP under the palm: from the PIP back along the proximal phalanx, by the phalanx ratio
+      // times the middle phalanx's length. Flexion tilts the phalanx within the finger's (axis,
+      // t) plane; that tilt comes from the dorsal/palmar silhouettes' centre line, which
+      // neighbours cannot disturb (they lie beside the finger, not above or below it).
+      auto in_plane = [&](const dvec3& v) { return v - glm::dot(v, w) * w; };
+      // The ratio multiplies any error of the middle phalanx by 1.6-1.7: keep the result within
+      // 12 % of the proximal phalanx this hand's size predicts.
+      const double pp_prior = kProximalToMiddle[f] * kMiddleLength[f] * hand_scale;
+      const double pp = std::clamp(kProximalToMiddle[f] * glm::length(in_plane(dip - pip)), 0.88 * pp_prior, 1.12 * pp_prior);
+      const double s_lo = sj[1] - 0.75 * pp, s_hi = sj[1] - 0.15 * pp;
+      dvec3 dir = dorsal_direction(s_lo, s_hi);
+      if (glm::dot(dir, a) < std::cos(45.0 * kPi / 180.0)) dir = a;
+      joints[f][0] = pip - pp * dir;
+      joints[f][1] = pip;
+      joints[f][2] = dip;
+      sj[0] = glm::dot(joints[f][0] - o, a);
+    } else {
+      const dvec3 ip = centre_at(sj[2]);
+      auto in_plane = [&](const dvec3& v) { return v - glm::dot(v, w) * w; };
+      const double pp = kThumbProximalToDistal * glm::length(in_plane(tip - ip));
+      const double s_lo = sj[2] - 0.75 * pp, s_hi = sj[2] - 0.15 * pp;
+      dvec3 dir = dorsal_direction(s_lo, s_hi);
+      if (glm::dot(dir, a) < std::cos(45.0 * kPi / 180.0)) dir = a;  // an implausible bend: trust the axis
+      dvec3 mcp = ip - pp * dir;
+      const double shift = sj[1] - glm::dot(mcp - o, a);
+      if (std::abs(shift) < 0.2 * pp) mcp += weight[1] * shift * a;  // onto the MCP crease, as far as it is one
+      joints[f][1] = mcp;
+      joints[f][2] = ip;
+      joints[f][0] = mcp;  // placeholder: the CMC needs the wrist, placed below
+      sj[1] = glm::dot(mcp - o, a);
+    }
+    for (int j = 0; j < 3; ++j) {
+      fp.joint_s[j] = static_cast<float>(sj[j]);
+      fp.from_profile[j] = weight[j] >= 0.5;  // the cue decided more than the prior
+    }
+    fp.joint_s[3] = static_cast<float>(s_tip);
+    joints[f][3] = tip;
+  }
+
+  MoveMcpsInside(framed, indices, joints, notes);
+
+  // The wrist: where the hand narrows (the knee) when that agrees with the hand's proportions
+  // (the wrist lies about 0.97 middle-finger lengths, MCP to tip, proximal of the middle MCP);
+  // a scan cut close to the wrist has no flat forearm to show the knee, and then proportions win.
+  {
+    const dvec3 mcp = joints[2][0], tip = joints[2][3];
+    const dvec3 dir = glm::normalize(mcp - wrist);
+    const dvec3 anatomical = mcp - kWristToMcpPerFinger * glm::length(tip - mcp) * dir;
+    // A knee with forearm beyond it is a real narrowing, measured; the proportions multiply the
+    // phalanges' errors (by ~1.9 from the middle finger to the wrist). They win only where the
+    // scan ends at the knee, which is then no narrowing but the end of the scan.
+    const bool knee_seen = knee_z - proximal_z > 20.0;
+    if (std::abs(anatomical.z - knee_z) > 12.0 && !knee_seen) {
+      char buf[160];
+      std::snprintf(buf, sizeof(buf), "the wrist was placed by the hand's proportions: the narrowing of the scan "
+                    "(%.0f mm away) is not where a wrist would be", std::abs(anatomical.z - knee_z));
+      note(buf);
+      wrist = WristCentre(framed, *axial, anatomical.z);
+      out.wrist_from_proportions = true;
+    }
+  }
+
+  // Thumb CMC: the metacarpal runs from the MCP towards the trapezium, which sits radial and
+  // palmar of the wrist's centre near the carpus (anatomical position scaled to the hand); its
+  // length is the metacarpal's share of the hand length.
+  {
+    const dvec3 mcp = joints[0][1];
+    const double hand_length = glm::length(joints[2][3] - wrist);
+    const double radial = (mcp.x - wrist.x) >= 0 ? 1.0 : -1.0;
+    const dvec3 trapezium = wrist + hand_length * dvec3(0.10 * radial, -0.054, 0.076);
+    joints[0][0] = mcp + kThumbMetacarpalShare * hand_length * glm::normalize(trapezium - mcp);
+    const ProfileAxis& ax = (*fingers)[0].axis;
+    (*fingers)[0].joint_s[0] = glm::dot(joints[0][0] - dvec3(ax.origin), dvec3(ax.axis));
+  }
+
+  // Default mode: the tip is the extreme point along the distal phalanx, not the point farthest
+  // from the origin (they differ by up to a few mm on spread fingers). A vertex counts for the
+  // finger whose distal axis it is nearest to, so a longer neighbour lying alongside never lends
+  // its tip.
+  if (strategy->tips_along_distal_phalanx) {
+    std::array<dvec3, 5> dip{}, dir{};
+    std::array<double, 5> reach{};
+    for (int f = 0; f < 5; ++f) {
+      dip[f] = joints[f][2];
+      // The distal phalanx's axis: from the DIP (IP) centre to the section centre near the tip.
+      const FingerProfile& fp = (*fingers)[f];
+      const ProfileAxis& ax = fp.axis;
+      const double ds = (ax.s_max - ax.s_min) / fp.bins;
+      const double s_near = fp.joint_s[3] - 0.35 * (fp.joint_s[3] - fp.joint_s[2]);
+      const int bn = std::clamp(static_cast<int>((s_near - ax.s_min) / ds), 0, static_cast<int>(fp.bins) - 1);
+      dir[f] = glm::normalize(joints[f][3] - dip[f]);
+      if (fp.count[bn] >= 3) {
+        const dvec3 near_centre = dvec3(ax.origin) + s_near * dvec3(ax.axis) +
+                                  0.5 * double(fp.t_max[bn] + fp.t_min[bn]) * dvec3(ax.t_dir) +
+                                  0.5 * double(fp.w_max[bn] + fp.w_min[bn]) * dvec3(ax.w_dir);
+        if (glm::length(near_centre - dip[f]) > 2.0) dir[f] = glm::normalize(near_centre - dip[f]);
+      }
+      reach[f] = glm::length(joints[f][3] - dip[f]) + 10.0;
+    }
+    std::array<double, 5> best;
+    best.fill(-1e30);
+    std::array<uint32_t, 5> best_v = out.tips;
+    const size_t n = framed.size() / 3;
+    for (size_t i = 0; i < n; ++i) {
+      const dvec3 q = P(static_cast<uint32_t>(i));
+      int owner = -1;
+      double owner_r = 12.0, owner_s = 0;
+      for (int f = 0; f < 5; ++f) {
+        const dvec3 d = q - dip[f];
+        const double sd = glm::dot(d, dir[f]);
+        if (sd <= -5.0 || sd > reach[f]) continue;
+        const double r = glm::length(d - sd * dir[f]);
+        if (r < owner_r) {
+          owner_r = r;
+          owner = f;
+          owner_s = sd;
+        }
+      }
+      if (owner >= 0 && owner_s > 0 && owner_s > best[owner]) {
+        best[owner] = owner_s;
+        best_v[owner] = static_cast<uint32_t>(i);
+      }
+    }
+    for (int f = 0; f < 5; ++f) {
+      out.tips[f] = best_v[f];
+      joints[f][3] = P(best_v[f]);
+    }
+  }
+}
+
+}  // namespace handrig::stages

@@ -1,0 +1,50 @@
+// Stage 8, joints (paper step 2.4): per finger the joints along its Finger boundary, where the
+// palmar skin dips and the dorsal skin bulges (Finger norm extrema), weighed against the
+// published proportions; centres inside the finger; the MCPs held inside the palm; the wrist
+// (the knee, or the proportions where the scan ends there); the thumb's CMC; in the default mode
+// the tips moved to the extreme point along the distal phalanx.
+#pragma once
+
+#include <array>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "compute/landmark_finder.h"
+#include "compute/landmark_stages/stage_common.h"
+#include "compute/landmark_stages/strategy.h"
+
+namespace handrig::stages {
+
+struct JointsOutput {
+  std::array<std::array<dvec3, 4>, 5> joints{};  // paper frame: per finger MCP/PIP/DIP (thumb CMC/MCP/IP) centres and the tip
+  dvec3 wrist{0.0};                              // the wrist joint, paper frame
+  std::array<uint32_t, 5> tips{};                // tip vertices, moved along the distal phalanx where the strategy says
+  bool wrist_from_proportions = false;           // the wrist came from the proportions, not the knee
+};
+
+struct JointsJob {
+  std::span<const float> framed;                  // paper-frame xyz per vertex
+  std::span<const uint32_t> indices;              // triangles (empty: the MCPs are not held inside)
+  std::array<FingerProfile, 5>* fingers = nullptr;  // in/out: the profiles (FingerProfilesJob); joint_s and from_profile written
+  std::array<uint32_t, 5> tips{};                 // tip vertices, thumb..little
+  double hand_scale = 1;                          // hand size relative to the 185 mm reference (WristJob)
+  double knee_z = 0;                              // the wrist's knee, paper frame z (WristJob)
+  double proximal_z = 0;                          // the scan's proximal end, paper frame z (WristJob)
+  const Axial* axial = nullptr;                   // the axial profile the knee was read from (WristJob): the wrist's
+                                                  // centre where no vertex lies near its z
+  const LandmarkStrategy* strategy = nullptr;     // whether tips move along the distal phalanx
+  JointsOutput* output = nullptr;                 // out
+  std::vector<std::string>* notes = nullptr;      // out, optional: MCPs moved in, the wrist from proportions
+
+  bool Validate() const;
+  void Run() const;
+};
+
+// Each MCP (joints[f][0], the thumb's joints[0][1]) held inside the stretch of the hand that
+// holds it (or the nearest) along the palm normal, at least 30 % of its depth from either skin,
+// keeping x and z. One pass over the triangles for all five; nothing for a point cloud.
+void MoveMcpsInside(std::span<const float> framed, std::span<const uint32_t> indices, std::array<std::array<dvec3, 4>, 5>& joints,
+                    std::vector<std::string>* notes);
+
+}  // namespace handrig::stages

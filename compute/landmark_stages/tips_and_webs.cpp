@@ -1,0 +1,229 @@
+#include "compute/landmark_stages/tips_and_webs.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include <spdlog/spdlog.h>
+
+#include "compute/envelope_dips.h"
+#include "compute/huge_allocator.h"
+#include "compute/merge_tree.h"
+#include "compute/peaks.h"
+
+namespace handrig::stages {
+
+bool TipsAndWebsJob::Validate() const {
+  const size_t n = framed.size() / 3;
+  return framed.size() % 3 == 0 && n > 0 && indices.size() % 3 == 0 && (norms.empty() || norms.size() == n) &&
+         (!strategy || !strategy->surface_extrema || indices.empty() || norms.size() == n) && !envelope.empty() &&
+         envelope_vertex.size() == envelope.size() && key_max > key_min && strategy && output;
+}
+
+void TipsAndWebsJob::Run() const {
+  TipsAndWebsOutput& result = *output;
+  auto note = [&](const std::string& s) {
+    if (notes) notes->push_back(s);
+  };
+  auto P = [&](uint32_t v) { return Framed(framed, v); };
+  auto Key = [&](const dvec3& q) { return key == EnvelopeKey::X ? q.x : std::atan2(q.x - origin.x, q.z - origin.z); };
+  const bool angle_key = key == EnvelopeKey::Angle;
+  FillEnvelopeDips(envelope);
+  const std::span<const float> env = envelope;
+  const size_t bins = env.size();
+  const double bin_width = (key_max - key_min) / bins;
+  std::vector<uint8_t> ok(bins);
+  for (size_t b = 0; b < bins; ++b) ok[b] = env[b] >= 0;
+  double typical = 0;
+  {
+    std::vector<float> v;
+    for (size_t b = 0; b < bins; ++b) {
+      if (ok[b]) v.push_back(env[b]);
+    }
+    if (v.size() < 20) throw HandError("the Hand boundary is empty: nothing distal of the wrist");
+    std::nth_element(v.begin(), v.begin() + v.size() * 3 / 4, v.end());
+    typical = v[v.size() * 3 / 4];
+  }
+  auto bin_of_key = [&](double key) {
+    return static_cast<uint32_t>(std::clamp((key - key_min) / bin_width, 0.0, static_cast<double>(bins - 1)));
+  };
+  // Paper step 1.4 on the Hand boundary: extrema, made robust by ~1 mm smoothing and prominence.
+  const double sigma_key = angle_key ? 1.0 / typical : 1.0;
+  const int reach = std::max(2, static_cast<int>(2.0 * sigma_key / bin_width));
+  std::vector<uint8_t> smooth_ok;
+  const std::vector<float> smooth = SmoothMissing(env, ok, static_cast<float>(std::max(1.0, sigma_key / bin_width)), false, &smooth_ok);
+  auto boundary_fingers = [&](std::vector<Peak>* out) {
+    const double min_prominence = std::max(4.0, 0.05 * typical);
+    // Default mode: fingers point away from the wrist, within 110 degrees of +z as seen from the
+    // origin; behind that lie the palm's sides and the wrist section, whose cut edge makes a peak.
+    const double max_angle = 110.0 * kPi / 180.0;
+    for (const Peak& p : FindPeaks(smooth, smooth_ok, false)) {
+      const double key = key_min + (p.index + 0.5) * bin_width;
+      if (angle_key && std::abs(key) > max_angle) continue;
+      if (p.prominence >= min_prominence) out->push_back(p);
+    }
+    for (size_t k = 0; k < std::min<size_t>(out->size(), 8); ++k) {
+      spdlog::debug("boundary peak {}: bin {} key {:.3f} norm {:.1f} prominence {:.1f}", k, (*out)[k].index,
+                    key_min + ((*out)[k].index + 0.5) * bin_width, (*out)[k].value, (*out)[k].prominence);
+    }
+  };
+  auto not_a_hand = [&](size_t found, const char* what) {
+    const std::string n = std::to_string(found) + " finger-like protrusion" + (found == 1 ? "" : "s");
+    if (found < 5) {
+      throw HandError(std::string("this does not look like a hand: ") + what + " shows " + n +
+                      " where a hand has 5 fingertips" +
+                      strategy->few_tips_advice);
+    }
+    throw HandError(std::string("this does not look like one hand: ") + what + " shows " + n +
+                    " of similar size (two hands, or a hand holding something?)");
+  };
+
+  std::array<uint32_t, 5> tip_v{};
+  std::array<uint32_t, 4> root_v{};
+  std::array<bool, 4> root_found{};
+  bool tips_found = false;
+
+  // Default mode: tips and webs on the surface itself. Sweeping the Hand norm down, fingertips
+  // are born as the most persistent maxima and webs are the saddles where two fingers' components
+  // merge: the paper's extrema, on the mesh's own connectivity, so fingers that lean over or lie
+  // against a neighbour's web in any projection keep their web.
+  if (strategy->surface_extrema && !indices.empty()) {
+    auto tm = std::chrono::steady_clock::now();
+    HugeVector<uint8_t> include(norms.size());
+    float top = 0;
+    for (size_t i = 0; i < include.size(); ++i) {
+      include[i] = framed[3 * i + 2] >= wrist_z;
+      if (include[i]) top = std::max(top, norms[i]);
+    }
+    MergeTree tree;
+    MergeTreeJob job{norms, indices, 0.25f * top, include, &tree};
+    job.Run();
+    const double min_persistence = std::max(6.0, 0.04 * top);
+    const double max_angle = 110.0 * kPi / 180.0;
+    std::vector<std::pair<float, uint32_t>> candidates;
+    for (size_t k = 0; k < tree.maxima.size(); ++k) {
+      if (tree.persistence[k] < min_persistence) continue;
+      if (std::abs(Key(P(tree.maxima[k]))) > max_angle) continue;
+      candidates.emplace_back(tree.persistence[k], tree.maxima[k]);
+    }
+    std::sort(candidates.begin(), candidates.end(), std::greater<>());
+    for (size_t k = 0; k < std::min<size_t>(candidates.size(), 8); ++k) {
+      spdlog::debug("surface maximum {}: key {:.3f} norm {:.1f} persistence {:.1f}", k, Key(P(candidates[k].second)),
+                    norms[candidates[k].second], std::min(candidates[k].first, 1e9f));
+    }
+    if (candidates.size() < 5) not_a_hand(candidates.size(), "the surface");
+    if (candidates.size() > 5 && candidates[5].first > 0.5 * std::min(candidates[4].first, 1e9f) &&
+        candidates[5].first > 15.0) {
+      not_a_hand(candidates.size(), "the surface");
+    }
+    std::vector<uint32_t> chosen;
+    for (int k = 0; k < 5; ++k) chosen.push_back(candidates[k].second);
+    std::sort(chosen.begin(), chosen.end(), [&](uint32_t a, uint32_t b) { return Key(P(a)) < Key(P(b)); });
+    for (int f = 0; f < 5; ++f) tip_v[f] = chosen[f];
+    tips_found = true;
+    const auto merges = MergesBetween(tree, chosen);
+    for (int f = 0; f < 4; ++f) {
+      const uint32_t a = 1u << f, b = 1u << (f + 1);
+      for (const ChosenMerge& m : merges) {
+        if (((m.left & a) && (m.right & b)) || ((m.left & b) && (m.right & a))) {
+          root_v[f] = m.saddle;
+          root_found[f] = true;
+          break;
+        }
+      }
+    }
+    result.surface_extrema_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - tm).count();
+  }
+
+  // The paper's way (and the fallback for point clouds): the Hand boundary's extrema.
+  std::array<uint32_t, 5> tip_bins{};
+  if (!tips_found) {
+    std::vector<Peak> fingers;
+    boundary_fingers(&fingers);
+    if (fingers.size() < 5) not_a_hand(fingers.size(), "the Hand boundary");
+    if (fingers.size() > 5 && fingers[5].prominence > 0.5 * fingers[4].prominence && fingers[5].prominence > 12.0) {
+      not_a_hand(fingers.size(), "the Hand boundary");
+    }
+    fingers.resize(5);
+    std::sort(fingers.begin(), fingers.end(), [](const Peak& a, const Peak& b) { return a.index < b.index; });
+    for (int f = 0; f < 5; ++f) {
+      // The vertex with the largest Hand norm near the smoothed peak.
+      int best = -1;
+      for (int b = static_cast<int>(fingers[f].index) - reach; b <= static_cast<int>(fingers[f].index) + reach; ++b) {
+        if (b >= 0 && b < static_cast<int>(bins) && ok[b] && (best < 0 || env[b] > env[best])) best = b;
+      }
+      tip_bins[f] = static_cast<uint32_t>(best);
+      tip_v[f] = envelope_vertex[best];
+    }
+  } else {
+    for (int f = 0; f < 5; ++f) tip_bins[f] = bin_of_key(Key(P(tip_v[f])));
+  }
+  // Roots the surface did not give: the lowest point of the Hand boundary between neighbouring tips.
+  std::array<uint32_t, 4> root_bins{};
+  for (int f = 0; f < 4; ++f) {
+    if (root_found[f]) {
+      root_bins[f] = bin_of_key(Key(P(root_v[f])));
+      continue;
+    }
+    const size_t b = ArgMinBetween(smooth, smooth_ok, std::min(tip_bins[f], tip_bins[f + 1]),
+                                   std::max(tip_bins[f], tip_bins[f + 1]), false);
+    if (b == SIZE_MAX) throw HandError("no Hand boundary between two fingertips");
+    size_t best = b;
+    for (int k = -reach; k <= reach; ++k) {
+      const long j = static_cast<long>(b) + k;
+      if (j >= 0 && j < static_cast<long>(bins) && ok[j] && env[j] < env[best]) best = static_cast<size_t>(j);
+    }
+    root_bins[f] = static_cast<uint32_t>(best);
+    root_v[f] = envelope_vertex[best];
+    if (tips_found) note("a finger web was taken from the Hand boundary: the surface did not separate those fingers");
+  }
+
+  // Which end is the thumb: the wider gap to its neighbour and the deeper (lower) web.
+  auto key_of = [&](uint32_t v) { return Key(P(v)); };
+  const double gap0 = std::abs(key_of(tip_v[1]) - key_of(tip_v[0]));
+  const double gap4 = std::abs(key_of(tip_v[4]) - key_of(tip_v[3]));
+  const double web0 = glm::length(P(root_v[0]) - origin), web3 = glm::length(P(root_v[3]) - origin);
+  const double gap_scale = std::max(1e-9, 0.5 * (gap0 + gap4));
+  const double score0 = (gap0 - gap4) / gap_scale + (web3 - web0) / (0.1 * typical);
+  const bool thumb_first = score0 >= 0;
+  if (std::abs(score0) < 0.3) note("the thumb was told from the little finger by a small margin");
+
+  // Outer roots (paper step 1.5): as many boundary samples beyond the tip as from the inner
+  // root to the tip.
+  auto outer_bin = [&](uint32_t root_bin, uint32_t tip_bin) {
+    const int dir = tip_bin > root_bin ? 1 : -1;
+    int count = 0;
+    for (int b = static_cast<int>(root_bin); b != static_cast<int>(tip_bin); b += dir) count += ok[b] ? 1 : 0;
+    int b = static_cast<int>(tip_bin), steps = 0, last_ok = b;
+    while (steps < count) {
+      b += dir;
+      if (b < 0 || b >= static_cast<int>(bins)) break;
+      if (ok[b]) {
+        ++steps;
+        last_ok = b;
+      }
+    }
+    if (steps < count) note("an outer finger root ran off the end of the Hand boundary and was clamped");
+    return static_cast<uint32_t>(last_ok);
+  };
+  const uint32_t outer_first = outer_bin(root_bins[0], tip_bins[0]);
+  const uint32_t outer_last = outer_bin(root_bins[3], tip_bins[4]);
+
+  // Store thumb..little, each finger's roots radial (thumb) side first.
+  std::array<uint32_t, 5> order{};
+  for (int i = 0; i < 5; ++i) order[i] = thumb_first ? i : 4 - i;
+  const uint32_t first_outer_v = envelope_vertex[outer_first], last_outer_v = envelope_vertex[outer_last];
+  for (int f = 0; f < 5; ++f) {
+    const int k = static_cast<int>(order[f]);  // boundary position of finger f
+    result.tips[f] = tip_v[k];
+    // Roots on the boundary at positions k-1|k (left) and k|k+1 (right); outer ones at the ends.
+    const uint32_t left = k == 0 ? first_outer_v : root_v[k - 1];
+    const uint32_t right = k == 4 ? last_outer_v : root_v[k];
+    // Radial side = towards the thumb = towards boundary position order[0].
+    result.roots[f] = thumb_first ? std::array<uint32_t, 2>{left, right} : std::array<uint32_t, 2>{right, left};
+  }
+}
+
+}  // namespace handrig::stages
