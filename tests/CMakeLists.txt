@@ -126,6 +126,7 @@ target_compile_definitions(serve_web_test PRIVATE HANDRIG_WEB_DIR="${CMAKE_CURRE
 # Landmarks on the external test hands (tools/testhands): well-formed sets, stability measured;
 # issue 11's targets as DISABLED_ tests until the finder meets them.
 handrig_test(landmark_external_test SOURCES landmark_external_test.cpp LIBS handrig_landmark_external LABELS landmarks)
+handrig_test(landmark_stages_test SOURCES landmark_stages_test.cpp LIBS handrig_compute handrig_synth LABELS landmarks)
 
 # Issue 16's probe: hostile file names, unbounded inputs, far-future timestamps, absurd models.
 handrig_test(hostile_input_test SOURCES hostile_input_test.cpp

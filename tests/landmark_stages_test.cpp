@@ -1,0 +1,423 @@
+// Each landmark stage run alone (CPU references) on a generated hand with exact truth, its inputs
+// built by the stages before it; and the stages chained by hand give the finder's answer exactly.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "compute/frame.h"
+#include "compute/landmark_finder.h"
+#include "compute/landmark_stages/align.h"
+#include "compute/landmark_stages/finger_lines.h"
+#include "compute/landmark_stages/finger_profiles.h"
+#include "compute/landmark_stages/hand_boundary.h"
+#include "compute/landmark_stages/joints.h"
+#include "compute/landmark_stages/output.h"
+#include "compute/landmark_stages/palm_side.h"
+#include "compute/landmark_stages/plausibility.h"
+#include "compute/landmark_stages/tips_and_webs.h"
+#include "compute/landmark_stages/wrist.h"
+#include "tools/synth/generate.h"
+
+namespace handrig {
+namespace {
+
+using namespace stages;
+using glm::dvec3;
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+// One right hand in the paper orientation (input = canonical frame, mm), and every stage's
+// output in order, as the finder chains them (CPU).
+struct Chain {
+  synth::GeneratedHand hand;
+  std::span<const float> positions;
+  std::span<const uint32_t> indices;
+  StagePasses passes;
+  std::vector<std::string> notes;
+  AlignOutput frame;
+  WristOutput wrist;
+  double mean_edge = 0;
+  HandBoundaryOutput boundary;
+  HugeVector<float> framed;
+  TipsAndWebsOutput tips;
+  FingerLinesOutput lines;
+  glm::dmat4 to_frame{1.0};
+  dvec3 centroid{0.0}, origin{0.0};
+  std::array<dvec3, 5> bases{};
+  bool right = false;
+  FingerProfilesOutput profiles;
+  std::array<FingerProfile, 5> fingers;
+  JointsOutput joints;
+  HandLandmarks landmarks;
+  std::array<double, kJointCount> uncertainty{};
+
+  // Truth in the paper frame the stages found (after the palm side where `turned`).
+  dvec3 Truth(int joint, bool turned = true) const {
+    return Apply(turned ? to_frame : wrist.to_frame, hand.truth->joints[joint]);
+  }
+  // A found joint's error along its bone (truth parent -> joint), as the README's table gives it.
+  double Along(int joint, const dvec3& found) const {
+    const int parent = kJointParents[joint];
+    const dvec3 t = Truth(joint);
+    if (parent < 0) return glm::length(found - t);
+    return std::abs(glm::dot(found - t, glm::normalize(t - Truth(parent))));
+  }
+};
+
+const LandmarkStrategy& kDefault = kDefaultStrategy;
+
+std::unique_ptr<Chain> BuildChain() {
+  auto c = std::make_unique<Chain>();
+  synth::HandParams p;
+  p.target_vertices = 80'000;
+  p.spread_deg = 8;
+  p.seed = 5;
+  c->hand = synth::GenerateHand(p);
+  c->positions = c->hand.mesh.positions;
+  c->indices = c->hand.mesh.indices;
+  c->passes.device_ms = nullptr;
+  AlignJob{c->positions, c->indices, FrameChoice::Auto, std::nullopt, &c->passes, &c->frame, &c->notes}.Run();
+  WristJob{c->positions, c->frame.to_frame, FrameChoice::Auto, &kDefault, &c->passes, &c->wrist}.Run();
+  c->mean_edge = MeanEdgeLength(c->positions, c->indices, c->frame.mm_per_unit, 0);
+  HandBoundaryJob{c->positions, c->wrist.to_frame, c->wrist.origin, c->wrist.wrist_z, c->wrist.centroid.x, c->wrist.fit.breadth,
+                  c->wrist.fit.knee_z, c->wrist.fit.tip_z, c->mean_edge, &kDefault, &c->passes, &c->boundary}
+      .Run();
+  c->framed.resize(c->positions.size());
+  FramePositions(c->positions, c->wrist.to_frame, 0, c->framed);
+  TipsAndWebsJob{c->framed,          c->indices,          c->boundary.norms, c->boundary.envelope, c->boundary.envelope_vertex,
+                 c->boundary.key,    c->boundary.key_min, c->boundary.key_max, c->wrist.origin,     c->wrist.wrist_z,
+                 &kDefault,          &c->tips,            &c->notes}
+      .Run();
+  FingerLinesJob{c->framed, c->tips.tips, c->tips.roots, &kDefault, &c->lines, &c->notes}.Run();
+  c->to_frame = c->wrist.to_frame;
+  c->centroid = c->wrist.centroid;
+  c->origin = c->wrist.origin;
+  c->bases = c->lines.bases;
+  PalmSideJob{c->tips.tips, c->lines.roots, std::nullopt, FrameChoice::Auto, c->framed, &c->to_frame, &c->centroid,
+              &c->origin,   &c->bases,      &c->boundary, &c->right,         &c->notes}
+      .Run();
+  FingerProfilesJob{c->positions, c->framed,    c->to_frame, c->tips.tips, c->lines.roots,
+                    c->bases,     c->mean_edge, &kDefault,   &c->passes,   &c->profiles}
+      .Run();
+  c->fingers = c->profiles.fingers;
+  JointsJob{c->framed,          c->indices,          &c->fingers,            c->tips.tips, c->wrist.hand_scale,
+            c->wrist.fit.knee_z, c->wrist.fit.proximal_z, &c->wrist.fit.axial, &kDefault,  &c->joints,
+            &c->notes}
+      .Run();
+  PlausibilityJob{&c->joints.joints, c->joints.wrist, c->profiles.bases, &c->fingers, &kDefault, &c->notes}.Run();
+  OutputJob{c->framed,         c->frame.units, c->right, c->to_frame,
+            &c->joints.joints, c->joints.wrist, c->joints.wrist_from_proportions, c->lines.roots, c->profiles.bases,
+            &c->fingers,       &c->landmarks,   &c->uncertainty}
+      .Run();
+  return c;
+}
+
+class LandmarkStages : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { chain_ = BuildChain().release(); }
+  static void TearDownTestSuite() {
+    delete chain_;
+    chain_ = nullptr;
+  }
+  static const Chain& C() { return *chain_; }
+  static Chain* chain_;
+};
+Chain* LandmarkStages::chain_ = nullptr;
+
+TEST_F(LandmarkStages, AlignPointsZFromTheWristToTheTips) {
+  const Chain& c = C();
+  AlignOutput out;
+  std::vector<std::string> notes;
+  const AlignJob job{c.positions, c.indices, FrameChoice::Auto, std::nullopt, &c.passes, &out, &notes};
+  ASSERT_TRUE(job.Validate());
+  job.Run();
+  EXPECT_EQ(out.units, Units::Millimetres);
+  EXPECT_EQ(out.mm_per_unit, 1.0);
+  // The frame's z in input coordinates against the truth's wrist -> middle tip direction.
+  const dvec3 z = glm::normalize(dvec3(out.to_frame[0][2], out.to_frame[1][2], out.to_frame[2][2]));
+  const dvec3 truth = glm::normalize(c.hand.truth->joints[FingerTipJoint(Finger::Middle)] - c.hand.truth->joints[0]);
+  EXPECT_LT(std::acos(std::clamp(glm::dot(z, truth), -1.0, 1.0)), 15.0 * kDeg);
+}
+
+TEST_F(LandmarkStages, WristKneeLiesNearTheTruthsWrist) {
+  const Chain& c = C();
+  WristOutput out;
+  const WristJob job{c.positions, c.frame.to_frame, FrameChoice::Auto, &kDefault, &c.passes, &out};
+  ASSERT_TRUE(job.Validate());
+  job.Run();
+  const dvec3 truth = Apply(out.to_frame, c.hand.truth->joints[0]);
+  EXPECT_LT(std::abs(out.fit.knee_z - truth.z), 10.0);
+  EXPECT_LT(glm::length(out.wrist - truth), 15.0);
+  EXPECT_EQ(out.wrist_z, out.fit.knee_z);           // the default strategy removes the forearm
+  EXPECT_EQ(glm::length(out.origin - out.wrist), 0.0);  // and puts the origin at the wrist
+  EXPECT_GT(out.fit.tip_z, out.fit.knee_z + 120.0);
+  EXPECT_NEAR(out.hand_scale, (out.fit.tip_z - out.fit.knee_z) / 185.0, 1e-12);
+  // The paper strategy keeps the forearm and puts its origin 4 cm from the centroid.
+  WristOutput paper;
+  WristJob{c.positions, c.frame.to_frame, FrameChoice::Auto, &kPaperStrategy, &c.passes, &paper}.Run();
+  EXPECT_EQ(paper.wrist_z, -1e30);
+  EXPECT_NEAR(glm::length(paper.origin - (paper.centroid - dvec3(0, 0, 40))), 0.0, 1e-12);
+}
+
+TEST_F(LandmarkStages, HandBoundaryHoldsTheLargestNormPerBin) {
+  const Chain& c = C();
+  HandBoundaryOutput out;
+  const HandBoundaryJob job{c.positions, c.wrist.to_frame, c.wrist.origin, c.wrist.wrist_z, c.wrist.centroid.x,
+                            c.wrist.fit.breadth, c.wrist.fit.knee_z, c.wrist.fit.tip_z, c.mean_edge, &kDefault,
+                            &c.passes, &out};
+  ASSERT_TRUE(job.Validate());
+  job.Run();
+  EXPECT_EQ(out.key, EnvelopeKey::Angle);
+  ASSERT_EQ(out.norms.size(), c.positions.size() / 3);
+  ASSERT_GE(out.envelope.size(), 256u);
+  size_t filled = 0;
+  for (size_t b = 0; b < out.envelope.size(); ++b) {
+    if (out.envelope[b] < 0) continue;
+    ++filled;
+    ASSERT_LT(out.envelope_vertex[b], out.norms.size());
+    EXPECT_EQ(out.envelope[b], out.norms[out.envelope_vertex[b]]) << "bin " << b;
+  }
+  EXPECT_GT(filled, out.envelope.size() / 4);
+}
+
+TEST_F(LandmarkStages, TipsAndWebsFindFiveTipsNearTheTruth) {
+  const Chain& c = C();
+  HandBoundaryOutput boundary = c.boundary;  // the job fills the envelope's dips in place
+  TipsAndWebsOutput out;
+  std::vector<std::string> notes;
+  const TipsAndWebsJob job{c.framed,     c.indices,        boundary.norms, boundary.envelope, boundary.envelope_vertex,
+                           boundary.key, boundary.key_min, boundary.key_max, c.wrist.origin,  c.wrist.wrist_z,
+                           &kDefault,    &out,             &notes};
+  ASSERT_TRUE(job.Validate());
+  job.Run();
+  EXPECT_GE(out.surface_extrema_ms, 0.0);  // the surface's merge tree gave them
+  for (int f = 0; f < 5; ++f) {
+    const dvec3 tip = Framed(c.framed, out.tips[f]);
+    const dvec3 truth = c.Truth(FingerTipJoint(static_cast<Finger>(f)), false);
+    // The farthest point from the wrist; the joints stage moves it along the distal phalanx.
+    EXPECT_LT(glm::length(tip - truth), 4.0) << kFingerNames[f];
+    EXPECT_NE(out.roots[f][0], out.roots[f][1]) << kFingerNames[f];
+  }
+  for (int f = 0; f < 4; ++f) EXPECT_EQ(out.roots[f][1], out.roots[f + 1][0]) << "the web between fingers " << f << ", " << f + 1;
+}
+
+TEST_F(LandmarkStages, FingerLinesStartBetweenTheRootsBelowTheTips) {
+  const Chain& c = C();
+  FingerLinesOutput out;
+  const FingerLinesJob job{c.framed, c.tips.tips, c.tips.roots, &kDefault, &out, nullptr};
+  ASSERT_TRUE(job.Validate());
+  job.Run();
+  const double hand_length = c.wrist.fit.tip_z - c.wrist.fit.knee_z;
+  for (int f = 0; f < 5; ++f) {
+    const double line = glm::length(Framed(c.framed, c.tips.tips[f]) - out.bases[f]);
+    EXPECT_GT(line, 0.15 * hand_length) << kFingerNames[f];
+    EXPECT_LT(line, 0.6 * hand_length) << kFingerNames[f];
+  }
+  // The paper strategy keeps the roots' midpoints and the vertex-count roots.
+  FingerLinesOutput paper;
+  FingerLinesJob{c.framed, c.tips.tips, c.tips.roots, &kPaperStrategy, &paper, nullptr}.Run();
+  for (int f = 0; f < 5; ++f) {
+    EXPECT_EQ(paper.roots[f], c.tips.roots[f]);
+    const dvec3 mid = 0.5 * (Framed(c.framed, c.tips.roots[f][0]) + Framed(c.framed, c.tips.roots[f][1]));
+    EXPECT_EQ(glm::length(paper.bases[f] - mid), 0.0);
+  }
+}
+
+TEST_F(LandmarkStages, PalmSideTellsARightHandAndTurnsEverythingWithTheFrame) {
+  const Chain& c = C();
+  EXPECT_TRUE(c.right);
+  // A right hand in the paper frame has its thumb at +x and its palm at -y.
+  EXPECT_GT(Framed(c.framed, c.tips.tips[0]).x, Framed(c.framed, c.tips.tips[2]).x);
+  // The fingers flex towards the palm: the middle tip lies palmar (-y) of its MCP.
+  EXPECT_LT(c.Truth(FingerTipJoint(Finger::Middle)).y, c.Truth(FingerFirstJoint(Finger::Middle) + 1).y);
+  // Its paper-frame positions follow the (possibly turned) frame.
+  for (uint32_t v : {0u, 1000u, 20000u}) {
+    EXPECT_LT(glm::length(Framed(c.framed, v) - Apply(c.to_frame, Vertex(c.positions, v))), 1e-3) << v;
+  }
+  // The user's hand wins over the cues.
+  HugeVector<float> framed(c.framed.begin(), c.framed.end());
+  glm::dmat4 to_frame = c.to_frame;
+  dvec3 centroid = c.centroid, origin = c.origin;
+  std::array<dvec3, 5> bases = c.bases;
+  HandBoundaryOutput boundary = c.boundary;
+  bool right = true;
+  const PalmSideJob job{c.tips.tips, c.lines.roots, Handedness::Left, FrameChoice::Auto, framed, &to_frame, &centroid,
+                        &origin,     &bases,        &boundary,        &right,            nullptr};
+  ASSERT_TRUE(job.Validate());
+  job.Run();
+  EXPECT_FALSE(right);
+}
+
+TEST_F(LandmarkStages, FingerProfilesGiveFiveProfilesWithBins) {
+  const Chain& c = C();
+  FingerProfilesOutput out;
+  const FingerProfilesJob job{c.positions, c.framed, c.to_frame, c.tips.tips, c.lines.roots,
+                              c.bases,     c.mean_edge, &kDefault, &c.passes, &out};
+  ASSERT_TRUE(job.Validate());
+  job.Run();
+  for (int f = 0; f < 5; ++f) {
+    const FingerProfile& fp = out.fingers[f];
+    ASSERT_GE(fp.bins, 64u) << kFingerNames[f];
+    ASSERT_EQ(fp.count.size(), fp.bins);
+    ASSERT_EQ(fp.t_max.size(), fp.bins);
+    uint32_t occupied = 0;
+    for (uint32_t b = 0; b < fp.bins; ++b) {
+      if (fp.count[b]) {
+        ++occupied;
+        EXPECT_GE(fp.t_max[b], fp.t_min[b]);
+      }
+    }
+    EXPECT_GT(occupied, fp.bins / 3) << kFingerNames[f];
+    EXPECT_NEAR(glm::length(glm::dvec3(fp.axis.axis)), 1.0, 1e-5);
+    // The axis runs from the base towards the tip.
+    EXPECT_GT(glm::dot(Framed(c.framed, c.tips.tips[f]) - dvec3(fp.axis.origin), dvec3(fp.axis.axis)), 20.0) << kFingerNames[f];
+  }
+}
+
+TEST_F(LandmarkStages, JointsLieWithinTheTolerancesOfTheirSources) {
+  const Chain& c = C();
+  std::array<FingerProfile, 5> fingers = c.profiles.fingers;
+  JointsOutput out;
+  const JointsJob job{c.framed,          c.indices,            &fingers,         c.tips.tips, c.wrist.hand_scale,
+                      c.wrist.fit.knee_z, c.wrist.fit.proximal_z, &c.wrist.fit.axial, &kDefault, &out, nullptr};
+  ASSERT_TRUE(job.Validate());
+  job.Run();
+  // The README's targets (issue 11): tips 1.5 mm in 3-D, DIP/PIP/IP 3 mm and MCPs 5 mm along
+  // the finger; the wrist (from the knee) within the generator rows' worst, 4 mm, with margin.
+  for (int f = 0; f < 5; ++f) {
+    const Finger finger = static_cast<Finger>(f);
+    const int first = FingerFirstJoint(finger);
+    const int tip = FingerTipJoint(finger);
+    EXPECT_LT(glm::length(out.joints[f][3] - c.Truth(tip)), 1.5) << kFingerNames[f] << " tip";
+    EXPECT_LT(c.Along(f == 0 ? first + 2 : first + 3, out.joints[f][2]), 3.0) << kFingerNames[f] << " DIP/IP";
+    if (f == 0) {
+      EXPECT_LT(c.Along(first + 1, out.joints[f][1]), 5.0) << "thumb MCP";
+    } else {
+      EXPECT_LT(c.Along(first + 2, out.joints[f][1]), 3.0) << kFingerNames[f] << " PIP";
+      EXPECT_LT(c.Along(first + 1, out.joints[f][0]), 5.0) << kFingerNames[f] << " MCP";
+    }
+    EXPECT_LT(fingers[f].joint_s[0], fingers[f].joint_s[1]);
+    EXPECT_LT(fingers[f].joint_s[2], fingers[f].joint_s[3]);
+  }
+  EXPECT_LT(glm::length(out.wrist - c.Truth(0)), 6.0);
+}
+
+TEST_F(LandmarkStages, PlausibilityRefusesATipAtTheWristAndNotesAPaperModeStep) {
+  const Chain& c = C();
+  const PlausibilityJob ok{&c.joints.joints, c.joints.wrist, c.profiles.bases, &c.fingers, &kDefault, nullptr};
+  ASSERT_TRUE(ok.Validate());
+  EXPECT_NO_THROW(ok.Run());
+  auto joints = c.joints.joints;
+  joints[3][3] = c.joints.wrist + dvec3(0, 0, 5);
+  const PlausibilityJob bad{&joints, c.joints.wrist, c.profiles.bases, &c.fingers, &kDefault, nullptr};
+  try {
+    bad.Run();
+    FAIL() << "a ring tip at the wrist's level was accepted";
+  } catch (const HandError& e) {
+    EXPECT_NE(std::string(e.what()).find("ring tip lies at the wrist's level"), std::string::npos) << e.what();
+  }
+  // A finger too long for the hand: refused by default, a note naming the step in paper mode.
+  std::array<dvec3, 5> bases = c.profiles.bases;
+  bases[1] = bases[1] - dvec3(0, 0, 120);
+  EXPECT_THROW((PlausibilityJob{&c.joints.joints, c.joints.wrist, bases, &c.fingers, &kDefault, nullptr}.Run()), HandError);
+  std::vector<std::string> notes;
+  EXPECT_NO_THROW((PlausibilityJob{&c.joints.joints, c.joints.wrist, bases, &c.fingers, &kPaperStrategy, &notes}.Run()));
+  ASSERT_FALSE(notes.empty());
+  EXPECT_NE(notes[0].find("paper step 1.4"), std::string::npos) << notes[0];
+}
+
+TEST_F(LandmarkStages, ChainedByHandTheStagesGiveTheFindersAnswer) {
+  const Chain& c = C();
+  LandmarkFinder finder(nullptr);
+  const LandmarkResult r = finder.Find(c.positions, c.indices, {});
+  for (int j = 0; j < kJointCount; ++j) {
+    EXPECT_EQ(r.landmarks.joints[j], c.landmarks.joints[j]) << kJointNames[j];
+    EXPECT_EQ(r.diagnostics.uncertainty_mm[j], c.uncertainty[j]) << kJointNames[j];
+  }
+  EXPECT_EQ(r.landmarks.hand, Handedness::Right);
+  EXPECT_EQ(r.diagnostics.notes, c.notes);
+  EXPECT_EQ(r.landmarks.measurements_mm, c.landmarks.measurements_mm);
+}
+
+TEST(LandmarkStageJobs, ValidateRejectsEmptyAndMismatchedInputs) {
+  const std::vector<float> three(9, 1.0f), two_and_a_bit(7, 1.0f);
+  StagePasses passes;
+  AlignOutput align_out;
+  EXPECT_FALSE((AlignJob{{}, {}, FrameChoice::Auto, std::nullopt, &passes, &align_out}.Validate()));
+  EXPECT_FALSE((AlignJob{two_and_a_bit, {}, FrameChoice::Auto, std::nullopt, &passes, &align_out}.Validate()));
+  EXPECT_FALSE((AlignJob{three, {}, FrameChoice::Auto, std::nullopt, &passes, nullptr}.Validate()));
+  EXPECT_TRUE((AlignJob{three, {}, FrameChoice::Auto, std::nullopt, &passes, &align_out}.Validate()));
+  const std::vector<uint32_t> half_triangle = {0, 1};
+  EXPECT_FALSE((AlignJob{three, half_triangle, FrameChoice::Auto, std::nullopt, &passes, &align_out}.Validate()));
+
+  WristOutput wrist_out;
+  EXPECT_FALSE((WristJob{three, glm::dmat4(1.0), FrameChoice::Auto, nullptr, &passes, &wrist_out}.Validate()));
+  EXPECT_TRUE((WristJob{three, glm::dmat4(1.0), FrameChoice::Auto, &kDefault, &passes, &wrist_out}.Validate()));
+
+  HandBoundaryOutput boundary;
+  HandBoundaryJob hb{three, glm::dmat4(1.0)};
+  hb.strategy = &kDefault;
+  hb.passes = &passes;
+  hb.output = &boundary;
+  EXPECT_TRUE(hb.Validate());
+  hb.mean_edge = 0;
+  EXPECT_FALSE(hb.Validate());
+
+  std::vector<float> envelope(8, 1.0f);
+  const std::vector<uint32_t> envelope_vertex(7, 0);
+  TipsAndWebsOutput tips;
+  TipsAndWebsJob tw{three, {}, {}, envelope, envelope_vertex};
+  tw.strategy = &kDefault;
+  tw.output = &tips;
+  EXPECT_FALSE(tw.Validate());  // envelope and its vertices differ in length
+  const std::vector<uint32_t> envelope_vertex8(8, 0);
+  tw.envelope_vertex = envelope_vertex8;
+  EXPECT_TRUE(tw.Validate());
+  const std::vector<float> norms(2, 0.0f);
+  tw.norms = norms;
+  EXPECT_FALSE(tw.Validate());  // norms for another mesh
+
+  FingerLinesOutput lines;
+  FingerLinesJob fl{three};
+  fl.strategy = &kDefault;
+  fl.output = &lines;
+  EXPECT_TRUE(fl.Validate());
+  fl.tips[2] = 3;  // beyond the 3 vertices
+  EXPECT_FALSE(fl.Validate());
+
+  FingerProfilesOutput profiles;
+  FingerProfilesJob fp{two_and_a_bit, three};
+  fp.strategy = &kDefault;
+  fp.passes = &passes;
+  fp.output = &profiles;
+  EXPECT_FALSE(fp.Validate());  // positions and paper-frame positions differ
+  fp.positions = three;
+  EXPECT_TRUE(fp.Validate());
+
+  std::array<FingerProfile, 5> fingers;
+  Axial axial;
+  JointsOutput joints;
+  JointsJob jj{three, {}, &fingers};
+  jj.axial = &axial;
+  jj.strategy = &kDefault;
+  jj.output = &joints;
+  EXPECT_FALSE(jj.Validate());  // profiles without bins
+  for (FingerProfile& f : fingers) {
+    f.bins = 64;
+    f.t_max = f.t_min = f.w_max = f.w_min = std::vector<float>(64, 0.0f);
+    f.count = std::vector<uint32_t>(64, 0);
+  }
+  EXPECT_TRUE(jj.Validate());
+  fingers[4].count.pop_back();
+  EXPECT_FALSE(jj.Validate());
+
+  EXPECT_FALSE((PlausibilityJob{}.Validate()));
+  EXPECT_FALSE((OutputJob{}.Validate()));
+}
+
+}  // namespace
+}  // namespace handrig
