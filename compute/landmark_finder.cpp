@@ -98,11 +98,22 @@ LandmarkResult LandmarkFinder::Find(std::span<const float> positions, std::span<
   // The frame, then the wrist (and the frame refitted on the hand alone).
   const auto ta = Clock::now();
   AlignOutput frame;
-  const AlignJob align{positions, indices, options.frame, options.units, &passes, &frame, &diag.notes};
+  const AlignJob align{.positions = positions,
+                       .indices = indices,
+                       .frame = options.frame,
+                       .units = options.units,
+                       .passes = &passes,
+                       .output = &frame,
+                       .notes = &diag.notes};
   Check(align.Validate(), "align");
   align.Run();
   WristOutput wrist;
-  const WristJob wrist_job{positions, frame.to_frame, options.frame, &strategy, &passes, &wrist};
+  const WristJob wrist_job{.positions = positions,
+                           .to_frame = frame.to_frame,
+                           .frame = options.frame,
+                           .strategy = &strategy,
+                           .passes = &passes,
+                           .output = &wrist};
   Check(wrist_job.Validate(), "wrist");
   wrist_job.Run();
   time("align", ta);
@@ -111,9 +122,18 @@ LandmarkResult LandmarkFinder::Find(std::span<const float> positions, std::span<
   const auto th = Clock::now();
   const double mean_edge = MeanEdgeLength(positions, indices, frame.mm_per_unit, options.threads);
   HandBoundaryOutput boundary;
-  const HandBoundaryJob boundary_job{positions,     wrist.to_frame, wrist.origin, wrist.wrist_z, wrist.centroid.x,
-                                     wrist.fit.breadth, wrist.fit.knee_z, wrist.fit.tip_z, mean_edge, &strategy,
-                                     &passes,       &boundary};
+  const HandBoundaryJob boundary_job{.positions = positions,
+                                     .to_frame = wrist.to_frame,
+                                     .origin = wrist.origin,
+                                     .wrist_z = wrist.wrist_z,
+                                     .centroid_x = wrist.centroid.x,
+                                     .breadth = wrist.fit.breadth,
+                                     .knee_z = wrist.fit.knee_z,
+                                     .tip_z = wrist.fit.tip_z,
+                                     .mean_edge = mean_edge,
+                                     .strategy = &strategy,
+                                     .passes = &passes,
+                                     .output = &boundary};
   Check(boundary_job.Validate(), "hand boundary");
   boundary_job.Run();
   time("hand_norm", th);
@@ -123,14 +143,29 @@ LandmarkResult LandmarkFinder::Find(std::span<const float> positions, std::span<
   HugeVector<float> framed(positions.size());
   FramePositions(positions, wrist.to_frame, options.threads, framed);
   TipsAndWebsOutput tips;
-  const TipsAndWebsJob tips_job{framed,         indices,        boundary.norms, boundary.envelope, boundary.envelope_vertex,
-                                boundary.key,   boundary.key_min, boundary.key_max, wrist.origin, wrist.wrist_z,
-                                &strategy,      &tips,          &diag.notes};
+  const TipsAndWebsJob tips_job{.framed = framed,
+                                .indices = indices,
+                                .norms = boundary.norms,
+                                .envelope = boundary.envelope,
+                                .envelope_vertex = boundary.envelope_vertex,
+                                .key = boundary.key,
+                                .key_min = boundary.key_min,
+                                .key_max = boundary.key_max,
+                                .origin = wrist.origin,
+                                .wrist_z = wrist.wrist_z,
+                                .strategy = &strategy,
+                                .output = &tips,
+                                .notes = &diag.notes};
   Check(tips_job.Validate(), "tips and webs");
   tips_job.Run();
   if (tips.surface_extrema_ms >= 0) diag.timings_ms.emplace_back("surface_extrema", tips.surface_extrema_ms);
   FingerLinesOutput lines;
-  const FingerLinesJob lines_job{framed, tips.tips, tips.roots, &strategy, &lines, &diag.notes};
+  const FingerLinesJob lines_job{.framed = framed,
+                                 .tips = tips.tips,
+                                 .roots = tips.roots,
+                                 .strategy = &strategy,
+                                 .output = &lines,
+                                 .notes = &diag.notes};
   Check(lines_job.Validate(), "finger lines");
   lines_job.Run();
   time("landmarks", tl);
@@ -140,40 +175,81 @@ LandmarkResult LandmarkFinder::Find(std::span<const float> positions, std::span<
   dvec3 centroid = wrist.centroid, origin = wrist.origin;
   std::array<dvec3, 5> bases = lines.bases;
   bool right = true;
-  const PalmSideJob palm{tips.tips, lines.roots, options.hand, options.frame, framed, &to_frame, &centroid,
-                         &origin,   &bases,      &boundary,    &right,        &diag.notes, options.threads};
+  const PalmSideJob palm{.tips = tips.tips,
+                         .roots = lines.roots,
+                         .hand = options.hand,
+                         .frame = options.frame,
+                         .framed = framed,
+                         .to_frame = &to_frame,
+                         .centroid = &centroid,
+                         .origin = &origin,
+                         .bases = &bases,
+                         .boundary = &boundary,
+                         .right = &right,
+                         .notes = &diag.notes,
+                         .threads = options.threads};
   Check(palm.Validate(), "palm side");
   palm.Run();
 
   // Finger boundaries.
   const auto tp = Clock::now();
   FingerProfilesOutput profiles;
-  const FingerProfilesJob profiles_job{positions, framed,    to_frame,  tips.tips, lines.roots,
-                                       bases,     mean_edge, &strategy, &passes,   &profiles};
+  const FingerProfilesJob profiles_job{.positions = positions,
+                                       .framed = framed,
+                                       .to_frame = to_frame,
+                                       .tips = tips.tips,
+                                       .roots = lines.roots,
+                                       .bases = bases,
+                                       .mean_edge = mean_edge,
+                                       .strategy = &strategy,
+                                       .passes = &passes,
+                                       .output = &profiles};
   Check(profiles_job.Validate(), "finger profiles");
   profiles_job.Run();
   diag.fingers = std::move(profiles.fingers);
   time("finger_profiles", tp);
 
-  // Joints.
+  // Joints (they write the profiles' joint_s and from_profile).
   const auto tj = Clock::now();
   JointsOutput joints;
-  const JointsJob joints_job{framed,           indices,          &diag.fingers,        tips.tips, wrist.hand_scale,
-                             wrist.fit.knee_z, wrist.fit.proximal_z, &wrist.fit.axial, &strategy, &joints,
-                             &diag.notes};
+  const JointsJob joints_job{.framed = framed,
+                             .indices = indices,
+                             .fingers = &diag.fingers,
+                             .tips = tips.tips,
+                             .hand_scale = wrist.hand_scale,
+                             .knee_z = wrist.fit.knee_z,
+                             .proximal_z = wrist.fit.proximal_z,
+                             .axial = &wrist.fit.axial,
+                             .strategy = &strategy,
+                             .output = &joints,
+                             .notes = &diag.notes};
   Check(joints_job.Validate(), "joints");
   joints_job.Run();
   diag.tip_vertex = joints.tips;
   diag.wrist_from_proportions = joints.wrist_from_proportions;
   time("joints", tj);
 
-  const PlausibilityJob plausibility{&joints.joints, joints.wrist, profiles.bases, &diag.fingers, &strategy, &diag.notes};
+  const PlausibilityJob plausibility{.joints = &joints.joints,
+                                     .wrist = joints.wrist,
+                                     .bases = profiles.bases,
+                                     .fingers = &diag.fingers,
+                                     .strategy = &strategy,
+                                     .notes = &diag.notes};
   Check(plausibility.Validate(), "plausibility");
   plausibility.Run();
 
-  const OutputJob output{framed,      frame.units,   right,          to_frame,       &joints.joints,
-                         joints.wrist, joints.wrist_from_proportions, lines.roots, profiles.bases, &diag.fingers,
-                         &result.landmarks, &diag.uncertainty_mm};
+  const OutputJob output{.framed = framed,
+                         .units = frame.units,
+                         .right = right,
+                         .to_frame = to_frame,
+                         .joints = &joints.joints,
+                         .wrist = joints.wrist,
+                         .wrist_from_proportions = joints.wrist_from_proportions,
+                         .roots = lines.roots,
+                         .bases = profiles.bases,
+                         .fingers = &diag.fingers,
+                         .landmarks = &result.landmarks,
+                         .uncertainty_mm = &diag.uncertainty_mm};
   Check(output.Validate(), "output");
   output.Run();
   diag.root_vertex = lines.roots;

@@ -83,35 +83,63 @@ std::unique_ptr<Chain> BuildChain() {
   AlignJob{c->positions, c->indices, FrameChoice::Auto, std::nullopt, &c->passes, &c->frame, &c->notes}.Run();
   WristJob{c->positions, c->frame.to_frame, FrameChoice::Auto, &kDefault, &c->passes, &c->wrist}.Run();
   c->mean_edge = MeanEdgeLength(c->positions, c->indices, c->frame.mm_per_unit, 0);
-  HandBoundaryJob{c->positions, c->wrist.to_frame, c->wrist.origin, c->wrist.wrist_z, c->wrist.centroid.x, c->wrist.fit.breadth,
-                  c->wrist.fit.knee_z, c->wrist.fit.tip_z, c->mean_edge, &kDefault, &c->passes, &c->boundary}
+  HandBoundaryJob{c->positions,         c->wrist.to_frame,   c->wrist.origin,    c->wrist.wrist_z, c->wrist.centroid.x,
+                  c->wrist.fit.breadth, c->wrist.fit.knee_z, c->wrist.fit.tip_z, c->mean_edge,     &kDefault,
+                  &c->passes,           &c->boundary}
       .Run();
   c->framed.resize(c->positions.size());
   FramePositions(c->positions, c->wrist.to_frame, 0, c->framed);
-  TipsAndWebsJob{c->framed,          c->indices,          c->boundary.norms, c->boundary.envelope, c->boundary.envelope_vertex,
-                 c->boundary.key,    c->boundary.key_min, c->boundary.key_max, c->wrist.origin,     c->wrist.wrist_z,
-                 &kDefault,          &c->tips,            &c->notes}
+  TipsAndWebsJob{c->framed,
+                 c->indices,
+                 c->boundary.norms,
+                 c->boundary.envelope,
+                 c->boundary.envelope_vertex,
+                 c->boundary.key,
+                 c->boundary.key_min,
+                 c->boundary.key_max,
+                 c->wrist.origin,
+                 c->wrist.wrist_z,
+                 &kDefault,
+                 &c->tips,
+                 &c->notes}
       .Run();
   FingerLinesJob{c->framed, c->tips.tips, c->tips.roots, &kDefault, &c->lines, &c->notes}.Run();
   c->to_frame = c->wrist.to_frame;
   c->centroid = c->wrist.centroid;
   c->origin = c->wrist.origin;
   c->bases = c->lines.bases;
-  PalmSideJob{c->tips.tips, c->lines.roots, std::nullopt, FrameChoice::Auto, c->framed, &c->to_frame, &c->centroid,
-              &c->origin,   &c->bases,      &c->boundary, &c->right,         &c->notes}
+  PalmSideJob{c->tips.tips, c->lines.roots, std::nullopt, FrameChoice::Auto, c->framed, &c->to_frame,
+              &c->centroid, &c->origin,     &c->bases,    &c->boundary,      &c->right, &c->notes}
       .Run();
   FingerProfilesJob{c->positions, c->framed,    c->to_frame, c->tips.tips, c->lines.roots,
                     c->bases,     c->mean_edge, &kDefault,   &c->passes,   &c->profiles}
       .Run();
   c->fingers = c->profiles.fingers;
-  JointsJob{c->framed,          c->indices,          &c->fingers,            c->tips.tips, c->wrist.hand_scale,
-            c->wrist.fit.knee_z, c->wrist.fit.proximal_z, &c->wrist.fit.axial, &kDefault,  &c->joints,
+  JointsJob{c->framed,
+            c->indices,
+            &c->fingers,
+            c->tips.tips,
+            c->wrist.hand_scale,
+            c->wrist.fit.knee_z,
+            c->wrist.fit.proximal_z,
+            &c->wrist.fit.axial,
+            &kDefault,
+            &c->joints,
             &c->notes}
       .Run();
   PlausibilityJob{&c->joints.joints, c->joints.wrist, c->profiles.bases, &c->fingers, &kDefault, &c->notes}.Run();
-  OutputJob{c->framed,         c->frame.units, c->right, c->to_frame,
-            &c->joints.joints, c->joints.wrist, c->joints.wrist_from_proportions, c->lines.roots, c->profiles.bases,
-            &c->fingers,       &c->landmarks,   &c->uncertainty}
+  OutputJob{c->framed,
+            c->frame.units,
+            c->right,
+            c->to_frame,
+            &c->joints.joints,
+            c->joints.wrist,
+            c->joints.wrist_from_proportions,
+            c->lines.roots,
+            c->profiles.bases,
+            &c->fingers,
+            &c->landmarks,
+            &c->uncertainty}
       .Run();
   return c;
 }
@@ -152,7 +180,7 @@ TEST_F(LandmarkStages, WristKneeLiesNearTheTruthsWrist) {
   const dvec3 truth = Apply(out.to_frame, c.hand.truth->joints[0]);
   EXPECT_LT(std::abs(out.fit.knee_z - truth.z), 10.0);
   EXPECT_LT(glm::length(out.wrist - truth), 15.0);
-  EXPECT_EQ(out.wrist_z, out.fit.knee_z);           // the default strategy removes the forearm
+  EXPECT_EQ(out.wrist_z, out.fit.knee_z);               // the default strategy removes the forearm
   EXPECT_EQ(glm::length(out.origin - out.wrist), 0.0);  // and puts the origin at the wrist
   EXPECT_GT(out.fit.tip_z, out.fit.knee_z + 120.0);
   EXPECT_NEAR(out.hand_scale, (out.fit.tip_z - out.fit.knee_z) / 185.0, 1e-12);
@@ -166,9 +194,9 @@ TEST_F(LandmarkStages, WristKneeLiesNearTheTruthsWrist) {
 TEST_F(LandmarkStages, HandBoundaryHoldsTheLargestNormPerBin) {
   const Chain& c = C();
   HandBoundaryOutput out;
-  const HandBoundaryJob job{c.positions, c.wrist.to_frame, c.wrist.origin, c.wrist.wrist_z, c.wrist.centroid.x,
-                            c.wrist.fit.breadth, c.wrist.fit.knee_z, c.wrist.fit.tip_z, c.mean_edge, &kDefault,
-                            &c.passes, &out};
+  const HandBoundaryJob job{c.positions,        c.wrist.to_frame,    c.wrist.origin,     c.wrist.wrist_z,
+                            c.wrist.centroid.x, c.wrist.fit.breadth, c.wrist.fit.knee_z, c.wrist.fit.tip_z,
+                            c.mean_edge,        &kDefault,           &c.passes,          &out};
   ASSERT_TRUE(job.Validate());
   job.Run();
   EXPECT_EQ(out.key, EnvelopeKey::Angle);
@@ -189,9 +217,19 @@ TEST_F(LandmarkStages, TipsAndWebsFindFiveTipsNearTheTruth) {
   HandBoundaryOutput boundary = c.boundary;  // the job fills the envelope's dips in place
   TipsAndWebsOutput out;
   std::vector<std::string> notes;
-  const TipsAndWebsJob job{c.framed,     c.indices,        boundary.norms, boundary.envelope, boundary.envelope_vertex,
-                           boundary.key, boundary.key_min, boundary.key_max, c.wrist.origin,  c.wrist.wrist_z,
-                           &kDefault,    &out,             &notes};
+  const TipsAndWebsJob job{c.framed,
+                           c.indices,
+                           boundary.norms,
+                           boundary.envelope,
+                           boundary.envelope_vertex,
+                           boundary.key,
+                           boundary.key_min,
+                           boundary.key_max,
+                           c.wrist.origin,
+                           c.wrist.wrist_z,
+                           &kDefault,
+                           &out,
+                           &notes};
   ASSERT_TRUE(job.Validate());
   job.Run();
   EXPECT_GE(out.surface_extrema_ms, 0.0);  // the surface's merge tree gave them
@@ -202,7 +240,8 @@ TEST_F(LandmarkStages, TipsAndWebsFindFiveTipsNearTheTruth) {
     EXPECT_LT(glm::length(tip - truth), 4.0) << kFingerNames[f];
     EXPECT_NE(out.roots[f][0], out.roots[f][1]) << kFingerNames[f];
   }
-  for (int f = 0; f < 4; ++f) EXPECT_EQ(out.roots[f][1], out.roots[f + 1][0]) << "the web between fingers " << f << ", " << f + 1;
+  for (int f = 0; f < 4; ++f)
+    EXPECT_EQ(out.roots[f][1], out.roots[f + 1][0]) << "the web between fingers " << f << ", " << f + 1;
 }
 
 TEST_F(LandmarkStages, FingerLinesStartBetweenTheRootsBelowTheTips) {
@@ -245,8 +284,8 @@ TEST_F(LandmarkStages, PalmSideTellsARightHandAndTurnsEverythingWithTheFrame) {
   std::array<dvec3, 5> bases = c.bases;
   HandBoundaryOutput boundary = c.boundary;
   bool right = true;
-  const PalmSideJob job{c.tips.tips, c.lines.roots, Handedness::Left, FrameChoice::Auto, framed, &to_frame, &centroid,
-                        &origin,     &bases,        &boundary,        &right,            nullptr};
+  const PalmSideJob job{c.tips.tips, c.lines.roots, Handedness::Left, FrameChoice::Auto, framed, &to_frame,
+                        &centroid,   &origin,       &bases,           &boundary,         &right, nullptr};
   ASSERT_TRUE(job.Validate());
   job.Run();
   EXPECT_FALSE(right);
@@ -255,8 +294,8 @@ TEST_F(LandmarkStages, PalmSideTellsARightHandAndTurnsEverythingWithTheFrame) {
 TEST_F(LandmarkStages, FingerProfilesGiveFiveProfilesWithBins) {
   const Chain& c = C();
   FingerProfilesOutput out;
-  const FingerProfilesJob job{c.positions, c.framed, c.to_frame, c.tips.tips, c.lines.roots,
-                              c.bases,     c.mean_edge, &kDefault, &c.passes, &out};
+  const FingerProfilesJob job{c.positions, c.framed,    c.to_frame, c.tips.tips, c.lines.roots,
+                              c.bases,     c.mean_edge, &kDefault,  &c.passes,   &out};
   ASSERT_TRUE(job.Validate());
   job.Run();
   for (int f = 0; f < 5; ++f) {
@@ -274,7 +313,8 @@ TEST_F(LandmarkStages, FingerProfilesGiveFiveProfilesWithBins) {
     EXPECT_GT(occupied, fp.bins / 3) << kFingerNames[f];
     EXPECT_NEAR(glm::length(glm::dvec3(fp.axis.axis)), 1.0, 1e-5);
     // The axis runs from the base towards the tip.
-    EXPECT_GT(glm::dot(Framed(c.framed, c.tips.tips[f]) - dvec3(fp.axis.origin), dvec3(fp.axis.axis)), 20.0) << kFingerNames[f];
+    EXPECT_GT(glm::dot(Framed(c.framed, c.tips.tips[f]) - dvec3(fp.axis.origin), dvec3(fp.axis.axis)), 20.0)
+        << kFingerNames[f];
   }
 }
 
@@ -282,8 +322,17 @@ TEST_F(LandmarkStages, JointsLieWithinTheTolerancesOfTheirSources) {
   const Chain& c = C();
   std::array<FingerProfile, 5> fingers = c.profiles.fingers;
   JointsOutput out;
-  const JointsJob job{c.framed,          c.indices,            &fingers,         c.tips.tips, c.wrist.hand_scale,
-                      c.wrist.fit.knee_z, c.wrist.fit.proximal_z, &c.wrist.fit.axial, &kDefault, &out, nullptr};
+  const JointsJob job{c.framed,
+                      c.indices,
+                      &fingers,
+                      c.tips.tips,
+                      c.wrist.hand_scale,
+                      c.wrist.fit.knee_z,
+                      c.wrist.fit.proximal_z,
+                      &c.wrist.fit.axial,
+                      &kDefault,
+                      &out,
+                      nullptr};
   ASSERT_TRUE(job.Validate());
   job.Run();
   // The README's targets (issue 11): tips 1.5 mm in 3-D, DIP/PIP/IP 3 mm and MCPs 5 mm along
@@ -323,9 +372,11 @@ TEST_F(LandmarkStages, PlausibilityRefusesATipAtTheWristAndNotesAPaperModeStep) 
   // A finger too long for the hand: refused by default, a note naming the step in paper mode.
   std::array<dvec3, 5> bases = c.profiles.bases;
   bases[1] = bases[1] - dvec3(0, 0, 120);
-  EXPECT_THROW((PlausibilityJob{&c.joints.joints, c.joints.wrist, bases, &c.fingers, &kDefault, nullptr}.Run()), HandError);
+  EXPECT_THROW((PlausibilityJob{&c.joints.joints, c.joints.wrist, bases, &c.fingers, &kDefault, nullptr}.Run()),
+               HandError);
   std::vector<std::string> notes;
-  EXPECT_NO_THROW((PlausibilityJob{&c.joints.joints, c.joints.wrist, bases, &c.fingers, &kPaperStrategy, &notes}.Run()));
+  EXPECT_NO_THROW(
+      (PlausibilityJob{&c.joints.joints, c.joints.wrist, bases, &c.fingers, &kPaperStrategy, &notes}.Run()));
   ASSERT_FALSE(notes.empty());
   EXPECT_NE(notes[0].find("paper step 1.4"), std::string::npos) << notes[0];
 }
