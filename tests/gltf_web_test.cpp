@@ -44,6 +44,13 @@ class GltfWeb : public ::testing::Test {
       plain.compress = false;
       io::WriteHandModelGlb((*dir_ / (name + "-plain.glb")).string(), model, plain);
     }
+    // A model above the part size (5M-vertex scans): one mesh of three Draco primitives.
+    {
+      const io::HandModel model = test::MakeTestHand({.rings_per_bone = 10, .name = "hand-parts"});
+      io::DracoOptions parts;
+      parts.max_part_vertices = model.mesh.vertex_count() / 3 + 1;
+      io::WriteHandModelGlb((*dir_ / "parts.glb").string(), model, parts);
+    }
     // And what users get: `handrig rig -o` on a generated scan, both layouts, with the playback copy.
     const std::string scan = (*dir_ / "scan.ply").string();
     const std::string bin = std::string("HANDRIG_PIPELINE_CACHE=") + HANDRIG_TEST_PIPELINE_CACHE + " " + HANDRIG_BIN_PATH;
@@ -118,10 +125,10 @@ TEST_F(GltfWeb, KhronosValidatorReportsNoErrors) {
                                               Model("nested-plain.glb") + " " + Model("webxr-plain.glb") + " " +
                                               Model("rig-nested.glb") + " " + Model("rig-webxr.glb") + " " +
                                               Model("rig-nested.playback.glb") + " " + Model("rig-webxr.playback.glb") +
-                                              " " + Model("rig-take.glb"));
+                                              " " + Model("rig-take.glb") + " " + Model("parts.glb"));
   ASSERT_EQ(run.exit_code, 0) << run.err;
   const json reports = json::parse(run.out);
-  ASSERT_EQ(reports.size(), 9u);
+  ASSERT_EQ(reports.size(), 10u);
   for (const json& r : reports) {
     EXPECT_EQ(r["errors"], 0) << r.dump(1);
     std::string codes;
@@ -234,7 +241,8 @@ TEST_F(GltfWeb, ThreeJsLoadsSkinnedHandsAndPosesThemLikeXRHandMeshModel) {
   json checks = json::array();
   std::map<std::string, io::HandModel> decoded;
   std::map<std::string, std::vector<size_t>> probes;
-  const std::vector<std::string> names = {"webxr", "nested", "rig-webxr", "rig-nested", "rig-webxr.playback", "rig-take"};
+  const std::vector<std::string> names = {"webxr",  "nested",   "rig-webxr", "rig-nested", "rig-webxr.playback",
+                                          "rig-take", "parts"};
   for (const std::string& name : names) {
     const io::HandModel model = io::ReadHandModelGlb((*dir_ / (name + ".glb")).string());
     const std::vector<glm::dmat4> posed = PosedHand(model);
@@ -284,6 +292,8 @@ TEST_F(GltfWeb, ThreeJsLoadsSkinnedHandsAndPosesThemLikeXRHandMeshModel) {
     SCOPED_TRACE(name);
     const io::HandModel& model = decoded[name];
     ASSERT_TRUE(r["skinnedMesh"].get<bool>()) << r.dump();
+    EXPECT_EQ(r["skinnedMeshes"], name == "parts" ? 3 : 1) << "one SkinnedMesh per primitive";
+    EXPECT_TRUE(r["sharedSkeleton"].get<bool>()) << "every part bound to the one skeleton";
     EXPECT_EQ(r["sceneChildren"], 1);
     EXPECT_EQ(r["vertexCount"], model.mesh.vertex_count());
     ASSERT_EQ(r["skeletonBones"].size(), 25u);

@@ -2,6 +2,7 @@
 // after Draco decoding, atomic writes, and clear errors for models that cannot be written.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -136,6 +137,96 @@ TEST_P(DracoRoundTrip, DecodedMeshStaysWithinTheErrorBounds) {
 
 INSTANTIATE_TEST_SUITE_P(Layouts, DracoRoundTrip, ::testing::Values(SkeletonLayout::Nested, SkeletonLayout::WebXR),
                          [](const auto& info) { return info.param == SkeletonLayout::Nested ? "Nested" : "WebXR"; });
+
+// For each decoded vertex the nearest original one (copies allowed, unlike MatchVertices).
+std::vector<uint32_t> NearestOriginal(const std::vector<float>& original, const std::vector<float>& decoded, double* max_error) {
+  const size_t n = original.size() / 3, m = decoded.size() / 3;
+  const double cell = 1e-3;
+  std::map<std::array<int64_t, 3>, std::vector<uint32_t>> grid;
+  auto key = [&](double x, double y, double z) {
+    return std::array<int64_t, 3>{int64_t(std::floor(x / cell)), int64_t(std::floor(y / cell)), int64_t(std::floor(z / cell))};
+  };
+  for (uint32_t v = 0; v < n; ++v) grid[key(original[3 * v], original[3 * v + 1], original[3 * v + 2])].push_back(v);
+  std::vector<uint32_t> nearest(m, ~0u);
+  *max_error = 0;
+  for (size_t v = 0; v < m; ++v) {
+    const auto k = key(decoded[3 * v], decoded[3 * v + 1], decoded[3 * v + 2]);
+    double best = 1e30;
+    for (int dx = -1; dx <= 1; ++dx) {
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dz = -1; dz <= 1; ++dz) {
+          const auto it = grid.find({k[0] + dx, k[1] + dy, k[2] + dz});
+          if (it == grid.end()) continue;
+          for (uint32_t o : it->second) {
+            double d = 0;
+            for (int c = 0; c < 3; ++c) d += (double(original[3 * o + c]) - decoded[3 * v + c]) * (double(original[3 * o + c]) - decoded[3 * v + c]);
+            if (d < best) best = d, nearest[v] = o;
+          }
+        }
+      }
+    }
+    *max_error = std::max(*max_error, std::sqrt(best));
+  }
+  return nearest;
+}
+
+TEST(GltfWriter, LargeMeshesAreStoredInPartsOnOneGrid) {
+  test::TestHandOptions options;
+  options.rings_per_bone = 14;
+  options.segments = 24;
+  const HandModel model = test::MakeTestHand(options);
+  const size_t n = model.mesh.vertex_count();
+  DracoOptions draco;
+  draco.max_part_vertices = n / 3 + 1;
+  io::GlbWriteStats stats;
+  const std::vector<uint8_t> glb = io::EncodeHandModelGlb(model, draco, &stats);
+  const nlohmann::json gltf = GltfJson(glb);
+  ASSERT_EQ(gltf["meshes"].size(), 1u);
+  const nlohmann::json& primitives = gltf["meshes"][0]["primitives"];
+  ASSERT_EQ(primitives.size(), 3u);
+  size_t stream_bytes = 0;
+  for (const nlohmann::json& p : primitives) {
+    ASSERT_TRUE(p["extensions"].contains("KHR_draco_mesh_compression")) << p.dump();
+    for (const char* a : {"POSITION", "NORMAL", "JOINTS_0", "WEIGHTS_0"}) EXPECT_TRUE(p["attributes"].contains(a)) << a;
+    stream_bytes += gltf["bufferViews"][p["extensions"]["KHR_draco_mesh_compression"]["bufferView"].get<int>()]["byteLength"].get<size_t>();
+  }
+  EXPECT_EQ(stats.draco_bytes, stream_bytes);
+  EXPECT_EQ(stats.vertex_count, n);
+
+  // The reader merges the parts: every triangle once, seam vertices once per part they are in.
+  const HandModel back = io::DecodeHandModelGlb(glb, "parts.glb");
+  ASSERT_EQ(back.mesh.triangle_count(), model.mesh.triangle_count());
+  EXPECT_GT(back.mesh.vertex_count(), n);
+  EXPECT_LT(back.mesh.vertex_count(), n + n / 5) << "seams are short: slabs across the longest axis";
+  double max_error = 0;
+  const std::vector<uint32_t> nearest = NearestOriginal(model.mesh.positions, back.mesh.positions, &max_error);
+  EXPECT_LE(max_error, stats.position_error_bound) << "every part keeps the bound";
+  // One grid for all parts: the copies of a seam vertex decode to one point (to float rounding)
+  // with the same skin, so the merged surface is closed where the parts meet.
+  std::map<uint32_t, uint32_t> first_copy;
+  size_t copies = 0;
+  double worst_seam = 0;
+  for (uint32_t v = 0; v < back.mesh.vertex_count(); ++v) {
+    const auto [it, inserted] = first_copy.emplace(nearest[v], v);
+    if (inserted) continue;
+    ++copies;
+    const uint32_t u = it->second;
+    for (int c = 0; c < 3; ++c) {
+      worst_seam = std::max(worst_seam, std::abs(double(back.mesh.positions[3 * u + c]) - back.mesh.positions[3 * v + c]));
+    }
+    for (int k = 0; k < 4; ++k) {
+      EXPECT_EQ(back.mesh.joints[4 * u + k], back.mesh.joints[4 * v + k]);
+      EXPECT_EQ(back.mesh.weights[4 * u + k], back.mesh.weights[4 * v + k]);
+    }
+  }
+  EXPECT_EQ(first_copy.size(), n) << "every original vertex is in the file";
+  EXPECT_EQ(copies, back.mesh.vertex_count() - n);
+  EXPECT_LT(worst_seam, 1e-6) << "metres between two copies of a seam vertex";
+
+  // A mesh within the limit stays one primitive.
+  draco.max_part_vertices = n;
+  EXPECT_EQ(GltfJson(io::EncodeHandModelGlb(model, draco))["meshes"][0]["primitives"].size(), 1u);
+}
 
 TEST(GltfWriter, PlainBuffersRoundTripExactly) {
   const HandModel model = test::MakeTestHand();

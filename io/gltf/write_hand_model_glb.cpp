@@ -1,10 +1,12 @@
 // WriteHandModelGlb: HandModel -> draco::Scene -> draco::GltfEncoder -> JSON chunk rewrite -> file.
 #include <algorithm>
 #include <chrono>
-#include <cstdio>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <memory>
+#include <numeric>
+#include <span>
 #include <string>
 
 #include <draco/attributes/point_attribute.h>
@@ -161,6 +163,136 @@ void Link(draco::Scene& scene, draco::SceneNodeIndex parent, draco::SceneNodeInd
   scene.GetNode(child)->AddParentIndex(parent);
 }
 
+// A float attribute of a part whose last two values no point uses: the range the whole mesh's
+// values span, so that Draco, which quantises over the values' bounding box, quantises every part
+// on one grid (the same value decodes the same in every part).
+void AddPartAttribute(draco::Mesh& mesh, draco::GeometryAttribute::Type type, int components,
+                      const std::vector<float>& values_and_range) {
+  const size_t values = values_and_range.size() / components, points = mesh.num_points();
+  draco::GeometryAttribute ga;
+  ga.Init(type, nullptr, components, draco::DT_FLOAT32, false, sizeof(float) * components, 0);
+  auto att = std::make_unique<draco::PointAttribute>(ga);
+  att->Reset(values);
+  att->buffer()->Write(0, values_and_range.data(), values_and_range.size() * sizeof(float));
+  att->SetExplicitMapping(points);
+  for (uint32_t i = 0; i < points; ++i) att->SetPointMapEntry(draco::PointIndex(i), draco::AttributeValueIndex(i));
+  mesh.AddAttribute(std::move(att));
+}
+
+// Which part each triangle goes to, for a compressed mesh above options.max_part_vertices (empty:
+// one part). Parts are slabs along the longest axis with about equal triangle counts (a histogram
+// of centroids: linear time), so each part is compact and its seams short.
+std::vector<uint8_t> PartOfTriangle(const ModelMesh& in, const DracoOptions& options, const std::array<float, 3>& lo,
+                                    const std::array<float, 3>& hi) {
+  const size_t n = in.vertex_count(), tris = in.triangle_count();
+  if (!options.compress || options.max_part_vertices == 0 || n <= options.max_part_vertices) return {};
+  const size_t parts = std::min<size_t>(kMaxParts, (n + options.max_part_vertices - 1) / options.max_part_vertices);
+  int axis = 0;
+  for (int k = 1; k < 3; ++k) axis = hi[k] - lo[k] > hi[axis] - lo[axis] ? k : axis;
+  constexpr size_t kBins = 4096;
+  const double scale = double(kBins) / (3.0 * std::max(1e-9, double(hi[axis]) - lo[axis]));
+  auto bin_of = [&](size_t t) {
+    double c = 0;
+    for (int k = 0; k < 3; ++k) c += double(in.positions[3 * size_t{in.indices[3 * t + k]} + axis]) - lo[axis];
+    return std::min(kBins - 1, static_cast<size_t>(std::max(0.0, c * scale)));
+  };
+  std::vector<size_t> count(kBins, 0);
+  for (size_t t = 0; t < tris; ++t) ++count[bin_of(t)];
+  std::vector<uint8_t> part_of_bin(kBins);
+  size_t seen = 0;
+  for (size_t b = 0; b < kBins; ++b) {
+    part_of_bin[b] = static_cast<uint8_t>(std::min(parts - 1, (seen + count[b] / 2) * parts / std::max<size_t>(1, tris)));
+    seen += count[b];
+  }
+  std::vector<uint8_t> part_of(tris);
+  for (size_t t = 0; t < tris; ++t) part_of[t] = part_of_bin[bin_of(t)];
+  return part_of;
+}
+
+// The Draco mesh of one part (all of `in` when part_of is empty): one point per vertex, every
+// attribute per point, vertices in first use by the part's triangles (all of them, in order, for
+// one part). Normals unit length, skin weights canonical (unique joints, sorted, unused slots
+// joint 0, float sums of 1).
+std::unique_ptr<draco::Mesh> MakeDracoPart(const ModelMesh& in, std::span<const float> normals_in,
+                                           const std::vector<uint8_t>& part_of, uint8_t part, size_t joint_count,
+                                           const std::array<float, 3>& lo, const std::array<float, 3>& hi) {
+  const size_t n = in.vertex_count(), tris = in.triangle_count();
+  std::vector<uint32_t> used;  // part vertex -> mesh vertex
+  std::vector<uint32_t> remap;  // mesh vertex -> part vertex (parts only)
+  if (part_of.empty()) {
+    used.resize(n);
+    std::iota(used.begin(), used.end(), 0u);
+  } else {
+    remap.assign(n, ~0u);
+    for (size_t t = 0; t < tris; ++t) {
+      if (part_of[t] != part) continue;
+      for (int k = 0; k < 3; ++k) {
+        const uint32_t v = in.indices[3 * t + k];
+        if (remap[v] == ~0u) {
+          remap[v] = static_cast<uint32_t>(used.size());
+          used.push_back(v);
+        }
+      }
+    }
+  }
+  const size_t m = used.size();
+  auto mesh = std::make_unique<draco::Mesh>();
+  mesh->set_num_points(static_cast<uint32_t>(m));
+  // Draco copies each attribute: each temporary is dropped once added.
+  if (part_of.empty()) {
+    AddAttribute(*mesh, draco::GeometryAttribute::POSITION, 3, draco::DT_FLOAT32, in.positions.data());
+  } else {
+    // The part's vertices, then the whole mesh's bounding-box corners.
+    std::vector<float> positions(3 * (m + 2));
+    for (size_t i = 0; i < m; ++i) std::copy_n(&in.positions[3 * size_t{used[i]}], 3, &positions[3 * i]);
+    std::copy_n(lo.data(), 3, &positions[3 * m]);
+    std::copy_n(hi.data(), 3, &positions[3 * m + 3]);
+    AddPartAttribute(*mesh, draco::GeometryAttribute::POSITION, 3, positions);
+  }
+  {
+    std::vector<float> normals(3 * m);
+    for (size_t i = 0; i < m; ++i) {
+      const float* p = &normals_in[3 * size_t{used[i]}];
+      const double len = std::sqrt(double(p[0]) * p[0] + double(p[1]) * p[1] + double(p[2]) * p[2]);
+      if (!std::isfinite(len) || len < 1e-6) Fail("vertex " + std::to_string(used[i]) + " has a zero or non-finite normal");
+      for (int k = 0; k < 3; ++k) normals[3 * i + k] = static_cast<float>(p[k] / len);
+    }
+    AddAttribute(*mesh, draco::GeometryAttribute::NORMAL, 3, draco::DT_FLOAT32, normals.data());
+  }
+  {
+    std::vector<uint16_t> joints16(4 * m);
+    std::vector<float> weights(4 * m);
+    for (size_t i = 0; i < m; ++i) {
+      std::copy_n(&in.joints[4 * size_t{used[i]}], 4, &joints16[4 * i]);
+      std::copy_n(&in.weights[4 * size_t{used[i]}], 4, &weights[4 * i]);
+    }
+    CanonicalizeSkinWeights(joints16, weights, m, joint_count);
+    {
+      const std::vector<uint8_t> joints8(joints16.begin(), joints16.end());  // 25 joints fit a byte
+      joints16 = {};
+      AddAttribute(*mesh, draco::GeometryAttribute::JOINTS, 4, draco::DT_UINT8, joints8.data());
+    }
+    if (part_of.empty()) {
+      AddAttribute(*mesh, draco::GeometryAttribute::WEIGHTS, 4, draco::DT_FLOAT32, weights.data());
+    } else {
+      weights.insert(weights.end(), {0.0f, 0.0f, 0.0f, 0.0f, 1.0f, 1.0f, 1.0f, 1.0f});  // the range of every part
+      AddPartAttribute(*mesh, draco::GeometryAttribute::WEIGHTS, 4, weights);
+    }
+  }
+  size_t faces = 0;
+  for (size_t t = 0; t < tris; ++t) faces += part_of.empty() || part_of[t] == part;
+  mesh->SetNumFaces(faces);
+  size_t f = 0;
+  for (size_t t = 0; t < tris; ++t) {
+    if (!part_of.empty() && part_of[t] != part) continue;
+    uint32_t v[3];
+    for (int k = 0; k < 3; ++k) v[k] = part_of.empty() ? in.indices[3 * t + k] : remap[in.indices[3 * t + k]];
+    mesh->SetFace(draco::FaceIndex(static_cast<uint32_t>(f++)),
+                  {draco::PointIndex(v[0]), draco::PointIndex(v[1]), draco::PointIndex(v[2])});
+  }
+  return mesh;
+}
+
 }  // namespace
 
 std::vector<uint8_t> EncodeHandModelGlb(const HandModel& model, const DracoOptions& options, GlbWriteStats* stats) {
@@ -172,47 +304,6 @@ std::vector<uint8_t> EncodeHandModelGlb(const HandModel& model, const DracoOptio
   const std::vector<glm::dmat4> world = HandSpaceJointMatrices(model.joints);
   const ModelMesh& in = model.mesh;
   const size_t n = in.vertex_count();
-
-  // The Draco mesh: one point per vertex, every attribute per point (identity mapping). Draco
-  // copies each attribute, so each temporary is dropped as soon as it is added (a 5M-vertex model's
-  // temporaries are 200 MB; the encoder's own peak is the process's peak).
-  auto mesh = std::make_unique<draco::Mesh>();
-  mesh->set_num_points(static_cast<uint32_t>(n));
-  AddAttribute(*mesh, draco::GeometryAttribute::POSITION, 3, draco::DT_FLOAT32, in.positions.data());
-  {
-    std::vector<float> normals = in.normals;
-    if (normals.empty()) {
-      normals.resize(in.positions.size());
-      ComputeVertexNormals(in.positions, n, in.indices, normals);
-    } else {
-      for (size_t v = 0; v < n; ++v) {
-        float* p = &normals[v * 3];
-        const double len = std::sqrt(double(p[0]) * p[0] + double(p[1]) * p[1] + double(p[2]) * p[2]);
-        if (!std::isfinite(len) || len < 1e-6) Fail("vertex " + std::to_string(v) + " has a zero or non-finite normal");
-        for (int k = 0; k < 3; ++k) p[k] = static_cast<float>(p[k] / len);
-      }
-    }
-    AddAttribute(*mesh, draco::GeometryAttribute::NORMAL, 3, draco::DT_FLOAT32, normals.data());
-  }
-  {
-    // Canonical skin weights (unique joints, sorted, unused slots joint 0, float sums of 1).
-    std::vector<uint16_t> joints16 = in.joints;
-    std::vector<float> weights = in.weights;
-    CanonicalizeSkinWeights(joints16, weights, n, model.joints.size());
-    {
-      const std::vector<uint8_t> joints8(joints16.begin(), joints16.end());  // 25 joints fit a byte
-      joints16 = {};
-      AddAttribute(*mesh, draco::GeometryAttribute::JOINTS, 4, draco::DT_UINT8, joints8.data());
-    }
-    AddAttribute(*mesh, draco::GeometryAttribute::WEIGHTS, 4, draco::DT_FLOAT32, weights.data());
-  }
-  mesh->SetNumFaces(in.triangle_count());
-  for (size_t t = 0; t < in.triangle_count(); ++t) {
-    mesh->SetFace(draco::FaceIndex(static_cast<uint32_t>(t)),
-                  {draco::PointIndex(in.indices[t * 3]), draco::PointIndex(in.indices[t * 3 + 1]),
-                   draco::PointIndex(in.indices[t * 3 + 2])});
-  }
-  mesh->SetName(kNamePlaceholder);
 
   std::array<float, 3> lo{in.positions[0], in.positions[1], in.positions[2]}, hi = lo;
   for (size_t v = 0; v < n; ++v) {
@@ -232,17 +323,38 @@ std::vector<uint8_t> EncodeHandModelGlb(const HandModel& model, const DracoOptio
   }
   int position_bits = 0;
   double position_bound = 0.0;
-  if (options.compress) {
-    // Draco quantises positions on one grid spanning the largest axis of the bounding box.
-    position_bits = PositionBits(extent, options.max_position_error, &position_bound);
-    draco::DracoCompressionOptions draco_options;
-    draco_options.compression_level = options.compression_level;
-    draco_options.quantization_position.SetQuantizationBits(position_bits);
-    draco_options.quantization_bits_normal = options.normal_bits;
-    draco_options.quantization_bits_weight = options.weight_bits;  // JOINTS_0 are integers: never quantised
-    mesh->SetCompressionEnabled(true);
-    mesh->SetCompressionOptions(draco_options);
+  if (options.compress) position_bits = PositionBits(extent, options.max_position_error, &position_bound);
+
+  // Normals computed over the whole mesh (a part's seam vertices need their full fan).
+  std::vector<float> computed_normals;
+  if (in.normals.empty()) {
+    computed_normals.resize(in.positions.size());
+    ComputeVertexNormals(in.positions, n, in.indices, computed_normals);
   }
+  const std::span<const float> normals_in = in.normals.empty() ? std::span<const float>(computed_normals) : in.normals;
+  const std::vector<uint8_t> part_of = PartOfTriangle(in, options, lo, hi);
+  const size_t parts = part_of.empty() ? 1 : size_t{*std::max_element(part_of.begin(), part_of.end())} + 1;
+
+  std::vector<std::unique_ptr<draco::Mesh>> meshes;
+  for (size_t part = 0; part < parts; ++part) {
+    auto mesh = MakeDracoPart(in, normals_in, part_of, static_cast<uint8_t>(part), model.joints.size(), lo, hi);
+    mesh->SetName(kNamePlaceholder);
+    if (options.compress) {
+      draco::DracoCompressionOptions draco_options;
+      draco_options.compression_level = options.compression_level;
+      // Draco quantises positions on one grid spanning the largest axis of the bounding box of
+      // the attribute's values: every part carries the whole mesh's corners as two values no
+      // point uses (MakeDracoPart), so all parts share one grid and a seam vertex decodes to one
+      // point in each. (Draco's own grid mode, SetGrid, fails in its glTF encoder 1.5.)
+      draco_options.quantization_position.SetQuantizationBits(position_bits);
+      draco_options.quantization_bits_normal = options.normal_bits;
+      draco_options.quantization_bits_weight = options.weight_bits;  // JOINTS_0 are integers: never quantised
+      mesh->SetCompressionEnabled(true);
+      mesh->SetCompressionOptions(draco_options);
+    }
+    meshes.push_back(std::move(mesh));
+  }
+  computed_normals = {};
 
   // The scene: root -> [mesh node, joint nodes in the chosen layout].
   draco::Scene scene;
@@ -251,10 +363,14 @@ std::vector<uint8_t> EncodeHandModelGlb(const HandModel& model, const DracoOptio
   material->SetColorFactor(draco::Vector4f(0.80f, 0.62f, 0.52f, 1.0f));
   material->SetMetallicFactor(0.0f);
   material->SetRoughnessFactor(0.6f);
-  const draco::MeshIndex mesh_index = scene.AddMesh(std::move(mesh));
   const draco::MeshGroupIndex group = scene.AddMeshGroup();
   scene.GetMeshGroup(group)->SetName(kMeshNamePlaceholder);  // unique names: three.js renames duplicates
-  scene.GetMeshGroup(group)->AddMeshInstance(draco::MeshGroup::MeshInstance(mesh_index, 0));
+  for (auto& mesh : meshes) {
+    // One glTF primitive per part; Draco's glTF encoder encodes them one after another.
+    const draco::MeshIndex mesh_index = scene.AddMesh(std::move(mesh));
+    scene.GetMeshGroup(group)->AddMeshInstance(draco::MeshGroup::MeshInstance(mesh_index, 0));
+  }
+  meshes.clear();
 
   const draco::SceneNodeIndex root = scene.AddNode();
   scene.GetNode(root)->SetName(kNamePlaceholder);
@@ -341,9 +457,10 @@ std::vector<uint8_t> EncodeHandModelGlb(const HandModel& model, const DracoOptio
   }
   size_t draco_bytes = 0;
   if (options.compress) {
-    const json& primitive = gltf["meshes"][0]["primitives"][0];
-    const int view = primitive["extensions"]["KHR_draco_mesh_compression"]["bufferView"];
-    draco_bytes = gltf["bufferViews"][view]["byteLength"];
+    for (const json& primitive : gltf["meshes"][0]["primitives"]) {
+      const int view = primitive["extensions"]["KHR_draco_mesh_compression"]["bufferView"];
+      draco_bytes += gltf["bufferViews"][view]["byteLength"].get<size_t>();
+    }
   }
   std::vector<uint8_t> out = BuildGlbContainer(gltf.dump(), chunks.bin);  // CheckModel: all text is valid UTF-8
 

@@ -12,10 +12,24 @@ draco.setDecoderPath('/three/examples/jsm/libs/draco/');
 const loader = new GLTFLoader();
 loader.setDRACOLoader(draco);
 
-function skinnedPositions(mesh, indices) {
-  mesh.updateMatrixWorld(true);
+// A model above handrig's part size is one glTF mesh of several primitives: three.js makes a
+// SkinnedMesh of each, in order. Vertex i counts through them as handrig's reader merges them.
+function locate(meshes, i) {
+  for (const mesh of meshes) {
+    const n = mesh.geometry.attributes.position.count;
+    if (i < n) return [mesh, i];
+    i -= n;
+  }
+  return [null, -1];
+}
+
+function skinnedPositions(meshes, indices) {
   const v = new THREE.Vector3();
-  return indices.map((i) => mesh.getVertexPosition(i, v).applyMatrix4(mesh.matrixWorld).toArray());
+  return indices.map((i) => {
+    const [mesh, local] = locate(meshes, i);
+    mesh.updateMatrixWorld(true);
+    return mesh.getVertexPosition(local, v).applyMatrix4(mesh.matrixWorld).toArray();
+  });
 }
 
 // check: {model, joints: [names], poses: {name: {position, quaternion}}, vertices: [indices]}
@@ -26,14 +40,18 @@ window.runCheck = async (check) => {
   const object = gltf.scene.children[0];
   const hand = new THREE.Group();
   hand.add(object);
-  const mesh = object.getObjectByProperty('type', 'SkinnedMesh');
-  const result = { sceneChildren, objectName: object.name, skinnedMesh: !!mesh };
+  const meshes = [];
+  object.traverse((o) => { if (o.isSkinnedMesh) meshes.push(o); });
+  const mesh = meshes[0];
+  const result = { sceneChildren, objectName: object.name, skinnedMesh: !!mesh, skinnedMeshes: meshes.length };
   // A take (handrig play --record) carries one clip of per-bone tracks.
   result.animations = gltf.animations.map((a) => ({ name: a.name, duration: a.duration, tracks: a.tracks.length,
                                                     targets: [...new Set(a.tracks.map((t) => t.name.split('.')[0]))] }));
   if (!mesh) return result;
-  mesh.frustumCulled = false;
-  result.vertexCount = mesh.geometry.attributes.position.count;
+  meshes.forEach((m) => { m.frustumCulled = false; });
+  result.vertexCount = meshes.reduce((sum, m) => sum + m.geometry.attributes.position.count, 0);
+  result.sharedSkeleton = meshes.every((m) => m.skeleton.bones.length === mesh.skeleton.bones.length &&
+                                              m.skeleton.bones.every((b, i) => b === mesh.skeleton.bones[i]));
   result.skeletonBones = mesh.skeleton.bones.map((b) => b.name);
   result.boneTypes = mesh.skeleton.bones.map((b) => b.type);
   const bones = check.joints.map((name) => object.getObjectByName(name) ?? null);
@@ -42,8 +60,11 @@ window.runCheck = async (check) => {
   result.boneIsSkeletonBone = bones.map((b) => !!b && mesh.skeleton.bones.includes(b));
   hand.updateMatrixWorld(true);
   result.objectMatrixWorld = object.matrixWorld.toArray();
-  result.bind = skinnedPositions(mesh, check.vertices);
-  result.bindGeometry = check.vertices.map((i) => new THREE.Vector3().fromBufferAttribute(mesh.geometry.attributes.position, i).toArray());
+  result.bind = skinnedPositions(meshes, check.vertices);
+  result.bindGeometry = check.vertices.map((i) => {
+    const [m, local] = locate(meshes, i);
+    return new THREE.Vector3().fromBufferAttribute(m.geometry.attributes.position, local).toArray();
+  });
   // updateMesh(): copy the joint poses into the bones' local transforms.
   bones.forEach((bone, i) => {
     const pose = check.poses[check.joints[i]];
@@ -52,7 +73,7 @@ window.runCheck = async (check) => {
     bone.quaternion.fromArray(pose.quaternion);
   });
   hand.updateMatrixWorld(true);
-  result.posed = skinnedPositions(mesh, check.vertices);
+  result.posed = skinnedPositions(meshes, check.vertices);
   return result;
 };
 window.pageReady = true;

@@ -96,9 +96,18 @@ std::string DescribeGlb(const fs::path& path, uint64_t file_bytes, uint64_t max_
   if (const json* meshes = Member(gltf, "meshes"); meshes && meshes->is_array() && !meshes->empty()) {
     const json* prims = Member((*meshes)[0], "primitives");
     if (prims && prims->is_array() && !prims->empty()) {
-      const json* attrs = Member((*prims)[0], "attributes");
-      const int64_t n = attrs ? accessor_count(Member(*attrs, "POSITION")) : -1;
-      if (n >= 0) o["vertices"] = n;
+      // A large model's mesh is several primitives (parts): its vertices are theirs together.
+      int64_t total = 0;
+      for (const json& prim : *prims) {
+        const json* attrs = Member(prim, "attributes");
+        const int64_t n = attrs ? accessor_count(Member(*attrs, "POSITION")) : -1;
+        if (n < 0) {
+          total = -1;
+          break;
+        }
+        total += n;
+      }
+      if (total >= 0) o["vertices"] = total;
     }
   }
   bool draco = false;

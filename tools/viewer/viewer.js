@@ -176,14 +176,16 @@ async function loadEntry(entry) {
   const root = gltf.scene;
   scene.add(root);
   root.updateMatrixWorld(true);
-  let mesh = null;
-  root.traverse((o) => { if (!mesh && o.isSkinnedMesh) mesh = o; });
+  // A large model is one mesh of several primitives (handrig's parts): a SkinnedMesh each, one skeleton.
+  const meshes = [];
+  root.traverse((o) => { if (o.isSkinnedMesh) meshes.push(o); });
+  const mesh = meshes[0] ?? null;
   const bones = mesh ? mesh.skeleton.bones : [];
-  if (mesh) mesh.frustumCulled = false;  // the bones move it away from its rest bounds
+  meshes.forEach((m) => { m.frustumCulled = false; });  // the bones move them away from their rest bounds
   current = { entry, url: hook.url, root, mesh, bones, labels: [], landmarks: [],
               restQ: bones.map((b) => b.quaternion.clone()), restP: bones.map((b) => b.position.clone()) };
   hook.skinnedMesh = !!mesh;
-  hook.vertices = mesh ? mesh.geometry.attributes.position.count : 0;
+  hook.vertices = meshes.reduce((sum, m) => sum + m.geometry.attributes.position.count, 0);
   hook.boneNames = bones.map((b) => b.name);
   if (!mesh) fail(`${entry.name}: no skinned mesh in ${hook.url}`);
 
