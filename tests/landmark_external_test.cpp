@@ -12,7 +12,7 @@
 #include "io/mesh/validate_mesh.h"
 #include "tests/vulkan_test.h"
 #include "tools/bench/landmark_external.h"
-#include "tools/testhands/loop_subdivision.h"
+#include "tools/synth/loop_subdivision.h"
 #include "tools/testhands/mesh_edit.h"
 #include "tools/testhands/test_hand_sets.h"
 
@@ -256,7 +256,7 @@ TEST(MeshEdits, SubdivideCutAndCapAnOctahedron) {
   io::Mesh m;
   m.positions = {1, 0, 0, -1, 0, 0, 0, 1, 0, 0, -1, 0, 0, 0, 1, 0, 0, -1};
   m.indices = {0, 2, 4, 2, 1, 4, 1, 3, 4, 3, 0, 4, 2, 0, 5, 1, 2, 5, 3, 1, 5, 0, 3, 5};
-  for (int i = 0; i < 3; ++i) m = testhands::LoopSubdivide(m);
+  for (int i = 0; i < 3; ++i) m = synth::LoopSubdivide(m);
   EXPECT_EQ(m.triangle_count(), 8u * 64u);
   EXPECT_EQ(m.vertex_count(), 2u + m.triangle_count() / 2);  // Euler: a closed sphere
   EXPECT_TRUE(testhands::BoundaryLoops(m).empty());

@@ -8,6 +8,7 @@ add_library(handrig_synth STATIC
   sparse_marching_cubes.cpp
   scan_noise.cpp
   landmark_truth.cpp
+  loop_subdivision.cpp
   ply_writer.cpp
   generate.cpp)
 target_include_directories(handrig_synth PUBLIC ${PROJECT_SOURCE_DIR})

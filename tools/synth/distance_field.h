@@ -66,6 +66,19 @@ class CappedField final : public DistanceField {
   float cut_z_;
 };
 
+// A field offset inwards by inset (mm): its zero set is the inner one's surface moved inside.
+class InsetField final : public DistanceField {
+ public:
+  InsetField(const DistanceField& inner, double inset) : inner_(inner), inset_(static_cast<float>(inset)) {}
+  float Value(const glm::vec3& p) const override { return inner_.Value(p) + inset_; }
+  float Lipschitz() const override { return inner_.Lipschitz(); }
+  void Bounds(glm::vec3& lo, glm::vec3& hi) const override { inner_.Bounds(lo, hi); }
+
+ private:
+  const DistanceField& inner_;
+  float inset_;
+};
+
 // Polynomial smooth minimum (Quilez): a fillet of width k where a and b are within k of each
 // other, exactly min(a, b) elsewhere (which is what lets far parts be skipped without changing
 // a single bit).

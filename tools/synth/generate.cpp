@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -10,6 +11,8 @@
 #include <nlohmann/json.hpp>
 
 #include "tools/synth/landmark_truth.h"
+#include "tools/synth/loop_subdivision.h"
+#include "tools/synth/parallel.h"
 #include "tools/synth/random.h"
 #include "tools/synth/scan_noise.h"
 #include "tools/synth/sparse_marching_cubes.h"
@@ -45,12 +48,57 @@ struct CanonicalMesh {
   double spacing = 0.0;
 };
 
+// Each vertex moved onto the field's zero set by Newton steps along its numerical gradient;
+// vertices on an open cut (z = cut_z) move within the cut plane, so the cut stays flat.
+void ProjectOntoSurface(io::Mesh& mesh, const DistanceField& field, std::optional<double> cut_z, int threads) {
+  constexpr size_t kChunk = 4096;
+  const size_t n = mesh.vertex_count();
+  ParallelFor((n + kChunk - 1) / kChunk, threads, [&](size_t chunk, int) {
+    for (size_t v = chunk * kChunk; v < std::min(n, (chunk + 1) * kChunk); ++v) {
+      glm::vec3 p(mesh.positions[3 * v], mesh.positions[3 * v + 1], mesh.positions[3 * v + 2]);
+      const bool on_cut = cut_z && std::fabs(p.z - static_cast<float>(*cut_z)) < 1e-3f;
+      for (int it = 0; it < 4; ++it) {
+        const float f = field.Value(p);
+        if (std::fabs(f) < 1e-4f) break;
+        constexpr float h = 0.02f;
+        glm::vec3 g;
+        for (int d = 0; d < 3; ++d) {
+          glm::vec3 a = p, b = p;
+          a[d] += h;
+          b[d] -= h;
+          g[d] = (field.Value(a) - field.Value(b)) / (2.0f * h);
+        }
+        if (on_cut) g.z = 0.0f;
+        const float gg = glm::dot(g, g);
+        if (gg < 1e-8f) break;
+        glm::vec3 step = f * g / gg;
+        if (glm::length(step) > 2.0f) step *= 2.0f / glm::length(step);
+        p -= step;
+      }
+      for (int d = 0; d < 3; ++d) mesh.positions[3 * v + d] = p[d];
+    }
+  });
+}
+
 CanonicalMesh MeshField(const DistanceField& field, std::optional<double> cut_z, size_t target, double first_guess,
                         const HandParams& params, uint64_t noise_seed, GenerationTimings& timings) {
   const auto t0 = Clock::now();
   CanonicalMesh out;
-  out.spacing = ChooseSpacing(field, cut_z, target, first_guess, params.threads);
+  // Low-polygon: a coarse mesh of N to 4N vertices, Loop-subdivided to the target and put back
+  // on the surface (Loop shrinks convex parts), keeping the coarse mesh's uneven density.
+  int levels = 0;
+  if (params.low_poly_vertices > 0) {
+    while (static_cast<double>(target) / std::pow(4.0, levels + 1) >= static_cast<double>(params.low_poly_vertices)) ++levels;
+    levels = std::max(levels, 1);
+  }
+  const size_t mesh_target = std::max<size_t>(static_cast<size_t>(static_cast<double>(target) / std::pow(4.0, levels)), 200);
+  out.spacing = ChooseSpacing(field, cut_z, mesh_target, levels ? first_guess * std::pow(2.0, levels) : first_guess,
+                              params.threads);
   out.mesh = ExtractSurface(field, MakeGrid(field, out.spacing, cut_z), params.threads);
+  if (levels > 0) {
+    for (int i = 0; i < levels; ++i) out.mesh = LoopSubdivide(out.mesh);
+    ProjectOntoSurface(out.mesh, field, cut_z, params.threads);
+  }
   const auto t1 = Clock::now();
   AddNormalNoise(out.mesh, params.noise_mm, noise_seed);
   const auto t2 = Clock::now();
@@ -97,6 +145,14 @@ nlohmann::ordered_json Vec(const dvec3& v) { return nlohmann::ordered_json::arra
 
 }  // namespace
 
+// With --web the fingers join the palm by a fillet of this share of the default width: the
+// default fillet alone puts the margins ~0.37 along, too far for the low end of the range.
+constexpr double kWebBlendScale = 0.4;
+
+double RootInsetMm(const HandParams& params, const HandSkeleton& skeleton) {
+  return params.touching ? kTouchRootInsetMm * skeleton.length_scale : 0.0;
+}
+
 HandShape BuildHandShape(const HandParams& params) {
   params.Validate();
   const double target = params.EffectiveBreadthMm();
@@ -118,8 +174,38 @@ HandShape BuildHandShape(const HandParams& params) {
     b1 = measure(l1);
   }
   HandSkeleton sk = BuildSkeleton(params, l1);
-  HandSdf field(sk, params.forearm_mm, !params.smooth);
-  return HandShape{sk, std::move(field)};
+  WebPads pads;
+  if (params.web_fraction > 0.0) {
+    // The pads between the fingers are what carries a web distally (the breadth beside the
+    // index and little MCPs does not see them): bisect each one's reach until its web margin
+    // lies where asked, all three at once.
+    pads.crease_fraction = params.web_fraction;
+    pads.web_blend_scale = kWebBlendScale;
+    std::array<double, 3> lo, hi;
+    pads.span = true;
+    lo.fill(0.0);
+    hi.fill(1.2);
+    for (int i = 0; i < 24; ++i) {
+      for (int w = 0; w < 3; ++w) pads.reach[w] = 0.5 * (lo[w] + hi[w]);
+      const HandSdf trial(sk, params.forearm_mm, !params.smooth, pads);
+      const auto webs = InterFingerWebs(InsetField(trial, RootInsetMm(params, sk)), sk);
+      for (int w = 0; w < 3; ++w) (WebFraction(sk, w, webs[w]) < params.web_fraction ? lo[w] : hi[w]) = pads.reach[w];
+    }
+    for (int w = 0; w < 3; ++w) pads.reach[w] = 0.5 * (lo[w] + hi[w]);
+    const HandSdf solved(sk, params.forearm_mm, !params.smooth, pads);
+    const auto webs = InterFingerWebs(InsetField(solved, RootInsetMm(params, sk)), sk);
+    for (int w = 0; w < 3; ++w) {
+      const double got = WebFraction(sk, w, webs[w]);
+      if (std::fabs(got - params.web_fraction) > 0.01) {
+        char buf[200];
+        std::snprintf(buf, sizeof buf, "web = %g: this hand's web %d reaches %.3f of the proximal phalanx at most",
+                      params.web_fraction, w, got);
+        throw ParamError(buf);
+      }
+    }
+  }
+  HandSdf field(sk, params.forearm_mm, !params.smooth, pads);
+  return HandShape{sk, std::move(field), pads};
 }
 
 dmat4 PaperToOutput(const HandParams& params) {
@@ -169,6 +255,11 @@ GeneratedHand GenerateHand(const HandParams& params) {
       {"forearm_mm", params.forearm_mm},
       {"cut", params.capped ? "capped" : "open"},
       {"smooth", params.smooth},
+      {"bone_variation_pct", params.bone_variation_pct},
+      {"web_fraction", params.web_fraction},
+      {"thumb_adduction", params.thumb_adduction},
+      {"touching", params.touching},
+      {"low_poly_vertices", params.low_poly_vertices},
       {"orientation", OrientationName(params)},
       {"units", UnitsName(params.units)},
       {"seed", params.seed},
@@ -222,7 +313,7 @@ GeneratedHand GenerateHand(const HandParams& params) {
     } else {
       // Ground truth on the final field, in the canonical frame, then mirrored and placed.
       const auto t2 = Clock::now();
-      const CanonicalRoots roots = FindRoots(shape.field, shape.skeleton);
+      const CanonicalRoots roots = FindRoots(InsetField(shape.field, RootInsetMm(params, shape.skeleton)), shape.skeleton);
       const BreadthPoints breadth = MeasureBreadth(shape.field, shape.skeleton);
       const dmat4 mirror = left ? glm::scale(dmat4(1.0), dvec3(-1.0, 1.0, 1.0)) : dmat4(1.0);
       const dmat4 to_output = out.paper_to_output * mirror;
@@ -253,6 +344,11 @@ GeneratedHand GenerateHand(const HandParams& params) {
       }
       gen["bone_lengths_mm"] = bones;
       gen["bone_lengths_note"] = "keyed by the joint each bone starts at";
+      nlohmann::ordered_json webs = nlohmann::ordered_json::array();
+      const std::array<dvec3, 3> web_points = {roots.index_middle_web, roots.middle_ring_web, roots.ring_little_web};
+      for (int w = 0; w < 3; ++w) webs.push_back(WebFraction(shape.skeleton, w, web_points[w]));
+      gen["web_fractions"] = webs;
+      gen["web_fractions_note"] = "index-middle, middle-ring, ring-little: web distal of the MCPs over the proximal phalanx";
       gen["length_scale"] = shape.skeleton.length_scale;
       gen["lateral_scale"] = shape.skeleton.lateral_scale;
       gen["breadth_points_paper_mm"] = {{"radial", Vec(breadth.radial)}, {"ulnar", Vec(breadth.ulnar)}};

@@ -39,8 +39,13 @@ struct GeneratedHand {
 struct HandShape {
   HandSkeleton skeleton;
   HandSdf field;
+  WebPads pads;  // the interdigital pads' reaches (solved for --web)
 };
 HandShape BuildHandShape(const HandParams& params);
+
+// How far inside the surface the truth's roots are found: 0, but for touching fingers (whose
+// webs are where the slot between them opens once the contact overlap is taken off).
+double RootInsetMm(const HandParams& params, const HandSkeleton& skeleton);
 
 // Canonical paper frame (mm, already mirrored for a left hand) -> output coordinates.
 glm::dmat4 PaperToOutput(const HandParams& params);

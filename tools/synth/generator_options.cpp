@@ -31,6 +31,21 @@ void AddGeneratorOptions(CLI::App& app, GeneratorOptions& o) {
       ->capture_default_str();
   app.add_flag("--capped", p.capped, "close the cut with a flat cap (a watertight scan, as scanners' fusion output)");
   app.add_flag("--smooth", p.smooth, "no creases, knuckle bulges or nails (as artist-made or smoothed scans)");
+  app.add_option("--bone-variation", p.bone_variation_pct,
+                 "every bone's length drawn independently within +-PCT % of its published mean (0-20; the truth follows)")
+      ->capture_default_str();
+  app.add_option("--web", p.web_fraction,
+                 "web margins (index-middle, middle-ring, ring-little) this fraction of the proximal phalanx distal of "
+                 "the MCPs (0.33-0.5: a third to a half lies inside the palm); 0 = the default palm pads (about 0.4)")
+      ->capture_default_str();
+  app.add_option("--thumb-adduction", p.thumb_adduction,
+                 "0 = thumb abducted (relaxed), 1 = adducted along the radial side of the palm, between: blended")
+      ->capture_default_str();
+  app.add_flag("--touching", p.touching, "adjacent fingers in contact at the PIPs (replaces the fingers' --spread)");
+  app.add_option("--low-poly", p.low_poly_vertices,
+                 "0, or mesh with this many vertices (500-20000), Loop-subdivide up to --vertices and put the "
+                 "vertices back on the surface: a non-uniform vertex density, as artist meshes")
+      ->capture_default_str();
   app.add_option("--orientation", o.orientation,
                  "paper (canonical frame), random (rotation + translation up to 500 mm from the seed) or RX,RY,RZ "
                  "(degrees about x, then y, then z)")

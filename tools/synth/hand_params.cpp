@@ -30,6 +30,14 @@ void HandParams::Validate() const {
   CheckRange("flexion", flexion_deg, 0.0, 25.0, "deg");
   CheckRange("noise", noise_mm, 0.0, 1.0, "mm");
   CheckRange("forearm", forearm_mm, 0.0, 150.0, "mm");
+  CheckRange("bone-variation", bone_variation_pct, 0.0, 20.0, "%");
+  if (web_fraction != 0.0) CheckRange("web", web_fraction, 0.33, 0.5, "of the proximal phalanx");
+  CheckRange("thumb-adduction", thumb_adduction, 0.0, 1.0, "(0 abducted, 1 adducted)");
+  if (low_poly_vertices != 0 && (low_poly_vertices < 500 || low_poly_vertices > 20'000 ||
+                                 low_poly_vertices > target_vertices)) {
+    throw ParamError("low-poly = " + std::to_string(low_poly_vertices) +
+                     " is out of range: expected 0 (off) or 500 to 20000, at most --vertices");
+  }
   if (target_vertices < 10'000 || target_vertices > 5'000'000) {
     throw ParamError("vertices = " + std::to_string(target_vertices) +
                      " is out of range: expected 10000 to 5000000");

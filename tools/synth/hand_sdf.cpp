@@ -35,12 +35,16 @@ constexpr float kThumbRadii[4] = {11.5f, 11.0f, 10.0f, 8.3f};
 constexpr float kThumbThickness = 0.86f;
 // Metacarpal capsules (the palm): thickness over width.
 constexpr double kMetacarpalThickness = 1.3;
-// Interdigital pads: centred this fraction of the proximal phalanx beyond the MCPs, this far
-// palmar; radii along the finger, across (half the MCP spacing) and thick; blend into the palm.
-constexpr double kPadReach = 0.05, kPadDepth = 4.0, kPadAxial = 11.0, kPadThickness = 7.0;
+// Interdigital pads (their reach beyond the MCPs: WebPads): this far palmar; radii along the
+// finger, across (half the MCP spacing) and thick; blend into the palm.
+constexpr double kPadDepth = 4.0, kPadAxial = 11.0, kPadThickness = 7.0;
 constexpr float kPadBlend = 6.0f;
 
 }  // namespace
+
+double FingerHalfWidthMm(Finger finger, int level) {
+  return kFingerRadii[static_cast<int>(finger) - 1][std::clamp(level, 0, 3)];
+}
 
 EllipticCapsule EllipticCapsule::Make(const dvec3& start, const dvec3& end, const dvec3& dorsal, double r0,
                                       double r1, double thickness_ratio) {
@@ -132,12 +136,12 @@ float SkinDetail::Apply(const vec3& p, float d) const {
   return kind == Kind::PalmarCrease ? d + offset : d - offset;
 }
 
-HandSdf::HandSdf(const HandSkeleton& sk, double forearm_mm, bool skin_details) {
+HandSdf::HandSdf(const HandSkeleton& sk, double forearm_mm, bool skin_details, const WebPads& pads) {
   const double s = sk.length_scale, w = sk.lateral_scale;
   const auto& J = sk.joints;
   const dvec3 up = {0.0, 1.0, 0.0};
   thumb_blend_ = kThumbBlendMm * static_cast<float>(w);
-  web_blend_ = kWebBlendMm * static_cast<float>(w);
+  web_blend_ = kWebBlendMm * static_cast<float>(w * pads.web_blend_scale);
 
   // Palm and forearm, in blending order.
   auto add_capsule = [&](int chain, const EllipticCapsule& c, float blend) {
@@ -176,9 +180,12 @@ HandSdf::HandSdf(const HandSkeleton& sk, double forearm_mm, bool skin_details) {
   for (int f = 1; f + 1 < kFingerCount; ++f) {
     const int ma = FingerFirstJoint(static_cast<Finger>(f)) + 1, mb = FingerFirstJoint(static_cast<Finger>(f + 1)) + 1;
     const dvec3 axis = glm::normalize(sk.bone_axis[ma] + sk.bone_axis[mb]);
-    const double reach = 0.5 * (sk.bone_length[ma] + sk.bone_length[mb]) * kPadReach;
-    const dvec3 centre = 0.5 * (J[ma] + J[mb]) + reach * axis + dvec3(0.0, -kPadDepth * w, 0.0);
-    add_ellipsoid(Ellipsoid::Make(centre, axis, glm::normalize(J[ma] - J[mb]), kPadAxial * s,
+    const double reach = 0.5 * (sk.bone_length[ma] + sk.bone_length[mb]) * pads.reach[f - 1];
+    const double start = -0.5 * kPadAxial * s;  // spanning pads: from here to the reach
+    const double centre_u = pads.span ? 0.5 * (start + reach) : reach;
+    const double axial = pads.span ? std::max(0.5 * (reach - start), 0.25 * kPadAxial * s) : kPadAxial * s;
+    const dvec3 centre = 0.5 * (J[ma] + J[mb]) + centre_u * axis + dvec3(0.0, -kPadDepth * w, 0.0);
+    add_ellipsoid(Ellipsoid::Make(centre, axis, glm::normalize(J[ma] - J[mb]), axial,
                                   0.5 * glm::distance(J[ma], J[mb]), kPadThickness * w),
                   kPadBlend);
   }
@@ -281,8 +288,8 @@ HandSdf::HandSdf(const HandSkeleton& sk, double forearm_mm, bool skin_details) {
       // finger base (the web level, ~40 % of the proximal phalanx).
       make(Kind::PalmarCrease, J[pip], joint_axis(pip), joint_dorsal(pip), 0.8, 2.5 * s, r[1] * t, 0.35f, 0.8f);
       make(Kind::PalmarCrease, J[dip], joint_axis(dip), joint_dorsal(dip), 0.7, 2.2 * s, r[2] * t, 0.35f, 0.8f);
-      const double base = 0.4 * sk.bone_length[mcp];
-      const double r_base = (r[0] + (r[1] - r[0]) * 0.4) * t;
+      const double base = pads.crease_fraction * sk.bone_length[mcp];
+      const double r_base = (r[0] + (r[1] - r[0]) * pads.crease_fraction) * t;
       make(Kind::PalmarCrease, J[mcp] + base * sk.bone_axis[mcp], sk.bone_axis[mcp], sk.bone_dorsal[mcp], 0.6,
            2.5 * s, r_base, 0.35f, 0.8f);
       // Dorsal knuckles: small over the PIP and DIP, the metacarpal head over the MCP.

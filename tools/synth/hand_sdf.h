@@ -64,16 +64,31 @@ struct SkinDetail {
   float Apply(const glm::vec3& p, float d) const;
 };
 
+// Half-width across a finger (index..little) of a nominal hand, mm: level 0 MCP, 1 PIP, 2 DIP,
+// 3 the fingertip cap's radius. Scale by HandSkeleton::lateral_scale.
+double FingerHalfWidthMm(Finger finger, int level);
+
 // Blend widths (mm) of the smooth minima for a hand of nominal breadth; they scale with the
 // cross-sections (HandSkeleton::lateral_scale), so a narrow hand gets proportionally narrow webs.
 inline constexpr float kJointBlendMm = 1.5f;   // between phalanges of one finger
 inline constexpr float kThumbBlendMm = 6.0f;   // thumb phalanges into the palm
 inline constexpr float kWebBlendMm = 9.0f;     // fingers into the palm: the webs
 
+// The interdigital pads that carry the webs (index-middle, middle-ring, ring-little) distally:
+// each centred `reach` of the mean proximal phalanx beyond its two MCPs. GenerateHand solves the
+// reaches for a requested web margin (--web); the defaults put the margins ~0.4 along.
+struct WebPads {
+  std::array<double, 3> reach{0.05, 0.05, 0.05};
+  // Instead: each pad spans from a little proximal of the MCPs to `reach` (GenerateHand's --web).
+  bool span = false;
+  double crease_fraction = 0.4;  // the palmar digital crease, this far along the proximal phalanx
+  double web_blend_scale = 1.0;  // scales kWebBlendMm: a narrower fillet lets a web margin lie nearer the MCPs
+};
+
 class HandSdf final : public DistanceField {
  public:
   // forearm_mm: forearm kept below the wrist (the mesher cuts there; the field runs on past it).
-  HandSdf(const HandSkeleton& skeleton, double forearm_mm, bool skin_details = true);
+  HandSdf(const HandSkeleton& skeleton, double forearm_mm, bool skin_details = true, const WebPads& pads = {});
 
   float Value(const glm::vec3& p) const override;
   void Values(const glm::vec3* points, size_t count, const glm::vec3& centre, float radius,

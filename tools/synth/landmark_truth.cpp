@@ -122,6 +122,27 @@ CanonicalRoots FindRoots(const DistanceField& field, const HandSkeleton& sk) {
   return r;
 }
 
+std::array<dvec3, 3> InterFingerWebs(const DistanceField& field, const HandSkeleton& sk) {
+  const auto& J = sk.joints;
+  const dvec3 palm_normal = {0.0, 1.0, 0.0};
+  std::array<dvec3, 3> webs;
+  static constexpr const char* kWhat[3] = {"index-middle web", "middle-ring web", "ring-little web"};
+  for (int w = 0; w < 3; ++w) {
+    const int ma = FingerFirstJoint(static_cast<Finger>(w + 1)) + 1, mb = FingerFirstJoint(static_cast<Finger>(w + 2)) + 1;
+    webs[w] = WebPoint(field, palm_normal, J[ma], sk.bone_axis[ma], J[mb], sk.bone_axis[mb], kWhat[w]);
+  }
+  return webs;
+}
+
+double WebFraction(const HandSkeleton& sk, int web, const dvec3& point) {
+  double sum = 0.0;
+  for (int f : {web + 1, web + 2}) {
+    const int m = FingerFirstJoint(static_cast<Finger>(f)) + 1;
+    sum += glm::dot(point - sk.joints[m], sk.bone_axis[m]) / sk.bone_length[m];
+  }
+  return 0.5 * sum;
+}
+
 BreadthPoints MeasureBreadth(const DistanceField& field, const HandSkeleton& sk) {
   BreadthPoints b;
   const dvec3 index_mcp = sk.joints[FingerFirstJoint(Finger::Index) + 1];

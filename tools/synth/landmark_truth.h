@@ -44,6 +44,13 @@ struct BreadthPoints {
 CanonicalRoots FindRoots(const DistanceField& field, const HandSkeleton& skeleton);
 BreadthPoints MeasureBreadth(const DistanceField& field, const HandSkeleton& skeleton);
 
+// The three inter-finger webs (index-middle, middle-ring, ring-little) as FindRoots finds them,
+// without its checks; throws if a walk finds no surface.
+std::array<glm::dvec3, 3> InterFingerWebs(const DistanceField& field, const HandSkeleton& skeleton);
+// How far web `web` (0 index-middle, 1 middle-ring, 2 ring-little) at `point` lies distal of
+// its two MCPs: along each proximal phalanx over that phalanx's length, the mean of the two.
+double WebFraction(const HandSkeleton& skeleton, int web, const glm::dvec3& point);
+
 // The first point from start along dir (unit) within max_mm where the field's sign differs from
 // its sign at start, refined to the zero crossing by bisection; throws if there is none.
 glm::dvec3 FirstCrossing(const DistanceField& field, const glm::dvec3& start, const glm::dvec3& dir, double max_mm,

@@ -44,7 +44,7 @@ class Random {
 
 // Independent streams derived from the user's seed, one per use, so changing how many numbers
 // one stage draws never changes another stage.
-enum class Stream : uint64_t { Pose = 1, Noise = 2, Orientation = 3, SecondHand = 4 };
+enum class Stream : uint64_t { Pose = 1, Noise = 2, Orientation = 3, SecondHand = 4, Bones = 5 };
 inline uint64_t StreamSeed(uint64_t seed, Stream s) {
   uint64_t state = seed ^ (static_cast<uint64_t>(s) * 0xA0761D6478BD642Full);
   return SplitMix64(state);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "tools/synth/hand_sdf.h"
 #include "tools/synth/random.h"
 
 namespace handrig::synth {
@@ -56,6 +57,14 @@ constexpr double kThumbElevationDeg = 26.0;      // towards -y
 constexpr double kThumbPhalanxTurnDeg = 12.0;    // phalanges' azimuth below the metacarpal's
 constexpr double kThumbPhalanxElevationDeg = -8.0;  // rising back dorsally
 constexpr double kThumbNailTiltDeg = 60.0;
+// Adducted (--thumb-adduction 1): the metacarpal closer to the index ray and nearly in the palm
+// plane, the phalanges parallel to the index finger, lying along the radial side of its
+// metacarpal head and proximal phalanx (the thumb's axis ~20 mm radial-palmar of the index's).
+constexpr double kThumbAdductedAzimuthDeg = 23.0;
+constexpr double kThumbAdductedElevationDeg = 4.0;
+constexpr double kThumbAdductedTurnDeg = 21.0;
+constexpr double kThumbAdductedPhalanxElevationDeg = 0.0;
+
 
 // Abduction per finger, in units of the spread (index-middle angle). Ratios from the mean
 // maximal abduction angles between neighbours (index-middle 17, middle-ring 14, ring-little
@@ -114,7 +123,19 @@ HandSkeleton BuildSkeleton(const HandParams& params, double lateral_scale) {
   sk.length_scale = s;
   sk.lateral_scale = w;
   const auto nominal = NominalBoneLengthsMm();
-  for (int j = 0; j < kJointCount; ++j) sk.bone_length[j] = nominal[j] * s;
+  // Individual proportions: each bone scaled by its own factor, from a stream of its own so that
+  // the pose and the noise stay those of the seed. The carpus stays: a metacarpal's length moves
+  // its MCP, not its base.
+  std::array<double, kJointCount> factor;
+  factor.fill(1.0);
+  if (params.bone_variation_pct > 0.0) {
+    Random bones(StreamSeed(params.seed, Stream::Bones));
+    const double v = params.bone_variation_pct / 100.0;
+    for (int j = 0; j < kJointCount; ++j) {
+      if (nominal[j] > 0.0) factor[j] = 1.0 + bones.Uniform(-v, v);
+    }
+  }
+  for (int j = 0; j < kJointCount; ++j) sk.bone_length[j] = nominal[j] * s * factor[j];
 
   // Small per-finger variation of the pose, drawn in a fixed order from the pose stream.
   Random rng(StreamSeed(params.seed, Stream::Pose));
@@ -135,14 +156,59 @@ HandSkeleton BuildSkeleton(const HandParams& params, double lateral_scale) {
   abduction[3] = std::min(abduction[3], abduction[2] - kMinDivergenceDeg);
   abduction[4] = std::min(abduction[4], abduction[3] - kMinDivergenceDeg);
 
-  // Index..little: CMC on the carpal row, MCP on the arc, then the phalanges by FK.
+  // MCP of each finger: on the arc, or (bones varied) its metacarpal's length from the base.
+  std::array<dvec3, kFingerCount> mcps{}, cmcs{};
   for (int f = 1; f < kFingerCount; ++f) {
     const int first = FingerFirstJoint(static_cast<Finger>(f));
     const RayLayout& ray = kRays[f];
     const dvec3 mcp = {ray.mcp_x * w, 0.0, ray.mcp_z * s};
     const double dx = (ray.mcp_x - ray.cmc_x) * w;
-    const double len = sk.bone_length[first];
-    const dvec3 cmc = {ray.cmc_x * w, 0.0, mcp.z - std::sqrt(len * len - dx * dx)};
+    const double len = nominal[first] * s;
+    cmcs[f] = {ray.cmc_x * w, 0.0, mcp.z - std::sqrt(len * len - dx * dx)};
+    mcps[f] = factor[first] == 1.0 ? mcp : cmcs[f] + factor[first] * (mcp - cmcs[f]);
+  }
+  auto proximal_flexion = [&](int f) { return kFingerFlexion[0] * params.flexion_deg * flexion_jitter[f]; };
+
+  if (params.touching) {
+    // Each finger turned towards its neighbour (from the middle out) until its PIP lies a
+    // half-width plus a half-width from the neighbour's bones, less the overlap: the proximal
+    // phalanges converge, so the web between them stays open and the fingers meet at the PIP.
+    // The proximal phalanx's end for an abduction, and its distance from the neighbour's
+    // proximal + middle phalanx (taken straight on: the contact is near the PIPs).
+    auto pip_of = [&](int f, double az, double extend) {
+      const int mcp = FingerFirstJoint(static_cast<Finger>(f)) + 1;
+      dvec3 axis = Direction(az, 0.0), dorsal = {0.0, 1.0, 0.0};
+      Flex(axis, dorsal, proximal_flexion(f));
+      return mcps[f] + (sk.bone_length[mcp] + extend * sk.bone_length[mcp + 1]) * axis;
+    };
+    auto touch = [&](int f, int neighbour) {
+      const double gap = (FingerHalfWidthMm(static_cast<Finger>(f), 1) + FingerHalfWidthMm(static_cast<Finger>(neighbour), 1)) * w -
+                         kTouchOverlapMm * s;
+      const dvec3 a = mcps[neighbour], b = pip_of(neighbour, abduction[neighbour], 1.0);
+      auto distance = [&](const dvec3& p) {
+        const double t = std::clamp(glm::dot(p - a, b - a) / glm::dot(b - a, b - a), 0.0, 1.0);
+        return glm::distance(p, a + t * (b - a));
+      };
+      // Turned towards the neighbour (the thumb side is +x, positive abduction) the distance
+      // shrinks monotonically: bisect between parallel (apart) and 30 deg (crossed over).
+      const double towards = f < neighbour ? -1.0 : 1.0;
+      double apart = abduction[neighbour], crossed = abduction[neighbour] + towards * 30.0;
+      for (int i = 0; i < 60; ++i) {
+        const double mid = 0.5 * (apart + crossed);
+        (distance(pip_of(f, mid, 0.0)) < gap ? crossed : apart) = mid;
+      }
+      abduction[f] = crossed;
+    };
+    abduction[2] = abduction_jitter[2];
+    touch(1, 2);
+    touch(3, 2);
+    touch(4, 3);
+  }
+
+  // Index..little: CMC on the carpal row, MCP on the arc, then the phalanges by FK.
+  for (int f = 1; f < kFingerCount; ++f) {
+    const int first = FingerFirstJoint(static_cast<Finger>(f));
+    const dvec3 mcp = mcps[f], cmc = cmcs[f];
     sk.joints[first] = cmc;
     sk.joints[first + 1] = mcp;
     sk.bone_axis[first] = glm::normalize(mcp - cmc);
@@ -152,7 +218,7 @@ HandSkeleton BuildSkeleton(const HandParams& params, double lateral_scale) {
     dvec3 dorsal = {0.0, 1.0, 0.0};
     dvec3 p = mcp;
     for (int b = 0; b < 3; ++b) {
-      Flex(axis, dorsal, kFingerFlexion[b] * params.flexion_deg * flexion_jitter[f]);
+      Flex(axis, dorsal, b == 0 ? proximal_flexion(f) : kFingerFlexion[b] * params.flexion_deg * flexion_jitter[f]);
       const int j = first + 1 + b;
       sk.bone_axis[j] = axis;
       sk.bone_dorsal[j] = dorsal;
@@ -165,15 +231,19 @@ HandSkeleton BuildSkeleton(const HandParams& params, double lateral_scale) {
   {
     const int first = FingerFirstJoint(Finger::Thumb);
     const dvec3 cmc = {kThumbCmc.x * w, kThumbCmc.y * w, kThumbCmc.z * s};
-    const double az = kThumbAzimuthDeg + 0.4 * params.spread_deg + thumb_az_jitter;
-    const double el = kThumbElevationDeg + thumb_el_jitter;
+    const double t = params.thumb_adduction;
+    auto blend = [t](double abducted, double adducted) { return t == 0.0 ? abducted : abducted + t * (adducted - abducted); };
+    const double az = blend(kThumbAzimuthDeg + 0.4 * params.spread_deg, kThumbAdductedAzimuthDeg) + thumb_az_jitter;
+    const double el = blend(kThumbElevationDeg, kThumbAdductedElevationDeg) + thumb_el_jitter;
+    const double turn = blend(kThumbPhalanxTurnDeg, kThumbAdductedTurnDeg);
+    const double phalanx_el = blend(kThumbPhalanxElevationDeg, kThumbAdductedPhalanxElevationDeg);
     const dvec3 nail = {std::sin(kThumbNailTiltDeg * kDeg), std::cos(kThumbNailTiltDeg * kDeg), 0.0};
     sk.joints[first] = cmc;
     sk.bone_axis[first] = Direction(az, el);
     sk.bone_dorsal[first] = Orthonormal(nail, sk.bone_axis[first]);
     dvec3 p = cmc + sk.bone_length[first] * sk.bone_axis[first];
     sk.joints[first + 1] = p;
-    dvec3 axis = Direction(az - kThumbPhalanxTurnDeg, kThumbPhalanxElevationDeg);
+    dvec3 axis = Direction(az - turn, phalanx_el);
     dvec3 dorsal = Orthonormal(nail, axis);
     for (int b = 0; b < 2; ++b) {
       Flex(axis, dorsal, kThumbFlexion[b] * params.flexion_deg * flexion_jitter[0]);

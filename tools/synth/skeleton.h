@@ -25,6 +25,12 @@ struct HandSkeleton {
   double lateral_scale = 1.0;                         // scales positions across the hand and every cross-section
 };
 
+// Touching fingers overlap this much (mm, nominal hand) at the PIPs, so that they meet whatever
+// the mesh's resolution; their webs are found on the surface inset by kTouchRootInsetMm, where
+// the slot between the two fingers is open again.
+inline constexpr double kTouchOverlapMm = 0.5;
+inline constexpr double kTouchRootInsetMm = 0.75;
+
 // The published bone lengths (mm) of a hand of kNominalLengthMm, indexed like bone_length:
 // metacarpal, proximal, middle (not for the thumb) and distal phalanx of each finger.
 std::array<double, kJointCount> NominalBoneLengthsMm();

@@ -2,7 +2,6 @@
 # (Debian's assimp-testmodels) and IWER's WebXR hand poses (npm iwer). See tools/testhands/README.md.
 add_library(handrig_testhands STATIC
   mesh_edit.cpp
-  loop_subdivision.cpp
   surface_tips.cpp
   makehuman_hand.cpp
   iwer_hand.cpp

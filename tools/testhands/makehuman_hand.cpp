@@ -11,7 +11,7 @@
 #include "io/mesh/mesh_io.h"
 #include "tools/synth/random.h"
 #include "tools/synth/scan_noise.h"
-#include "tools/testhands/loop_subdivision.h"
+#include "tools/synth/loop_subdivision.h"
 #include "tools/testhands/mesh_edit.h"
 #include "tools/testhands/surface_tips.h"
 
@@ -120,7 +120,7 @@ TestHand MakeHumanHand(const io::Mesh& body, const MakeHumanHandOptions& o) {
   const WristSection w = FindWrist(body, o.hand);
   io::Mesh mesh = ClipAtPlane(body, w.centre - o.forearm_mm * w.axis, w.axis);
   mesh = KeepComponentNear(mesh, w.centre + 0.5 * w.tip_distance_mm * w.axis);
-  for (int i = 0; i < o.subdivisions; ++i) mesh = LoopSubdivide(mesh);
+  for (int i = 0; i < o.subdivisions; ++i) mesh = synth::LoopSubdivide(mesh);
 
   // Canonical paper frame: wrist centre at the origin, z along the hand, x across the fingers
   // (towards the thumb on a right hand), y dorsal.

@@ -6,9 +6,9 @@
 
 #include "io/mesh/mesh.h"
 
-namespace handrig::testhands {
+namespace handrig::synth {
 
 // One level; throws std::runtime_error on a non-manifold edge (more than two triangles).
 io::Mesh LoopSubdivide(const io::Mesh& mesh);
 
-}  // namespace handrig::testhands
+}  // namespace handrig::synth

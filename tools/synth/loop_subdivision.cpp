@@ -1,4 +1,4 @@
-#include "tools/testhands/loop_subdivision.h"
+#include "tools/synth/loop_subdivision.h"
 
 #include <cmath>
 #include <stdexcept>
@@ -7,7 +7,7 @@
 
 #include <glm/glm.hpp>
 
-namespace handrig::testhands {
+namespace handrig::synth {
 
 io::Mesh LoopSubdivide(const io::Mesh& mesh) {
   const size_t nv = mesh.vertex_count(), nt = mesh.triangle_count();
@@ -82,4 +82,4 @@ io::Mesh LoopSubdivide(const io::Mesh& mesh) {
   return out;
 }
 
-}  // namespace handrig::testhands
+}  // namespace handrig::synth
