@@ -188,7 +188,7 @@ TEST(GeneratorVariants, AdductedThumbLiesAlongTheIndexSideOfThePalm) {
   EXPECT_NEAR(shape.field.Value(glm::vec3(adducted_tip)), 0.0f, 0.3f);
 }
 
-TEST(GeneratorVariants, TouchingFingersMeetAtThePipsAndOpenFingersDoNot) {
+TEST(GeneratorVariants, TouchingFingersMeetAndOpenFingersDoNot) {
   for (const bool touching : {false, true}) {
     HandParams p = Quick();
     p.touching = touching;
@@ -196,9 +196,11 @@ TEST(GeneratorVariants, TouchingFingersMeetAtThePipsAndOpenFingersDoNot) {
     p.seed = 11;
     const HandShape shape = BuildHandShape(p);
     const HandSkeleton& sk = shape.skeleton;
-    // Each finger's PIP against its neighbour's (from the middle out) proximal + middle phalanx.
+    // The middle of each finger's middle phalanx against its neighbour's (from the middle out)
+    // proximal + middle phalanx.
     for (const auto& [f, n] : std::array<std::pair<int, int>, 3>{{{1, 2}, {3, 2}, {4, 3}}}) {
-      const dvec3 pip = sk.joints[Mcp(static_cast<Finger>(f)) + 1];
+      const int fm = Mcp(static_cast<Finger>(f));
+      const dvec3 pip = 0.5 * (sk.joints[fm + 1] + sk.joints[fm + 2]);
       const int nm = Mcp(static_cast<Finger>(n));
       dvec3 closest = sk.joints[nm];
       for (int k = 0; k < 2; ++k) {
@@ -208,19 +210,25 @@ TEST(GeneratorVariants, TouchingFingersMeetAtThePipsAndOpenFingersDoNot) {
       }
       const float mid = shape.field.Value(glm::vec3(0.5 * (pip + closest)));
       if (touching) {
-        // The surfaces meet: the point halfway between the PIP and the neighbour is inside the hand.
+        // The surfaces meet: the point halfway between the finger and its neighbour is inside.
         EXPECT_LT(mid, 0.0f) << kFingerNames[f] << "-" << kFingerNames[n];
       } else {
         EXPECT_GT(mid, 0.5f) << kFingerNames[f] << "-" << kFingerNames[n];
       }
     }
   }
-  // The webs between touching fingers are still open (the generator finds them) and one mesh.
-  HandParams p = Quick();
-  p.touching = true;
-  const GeneratedHand hand = GenerateHand(p);
-  ASSERT_TRUE(hand.truth);
-  EXPECT_EQ(CountEdges(hand.mesh).non_manifold, 0u);
+  // The webs between touching fingers are still open within the proximal phalanges (the
+  // generator finds them, or throws), whatever the proportions.
+  for (uint64_t seed = 1; seed <= 8; ++seed) {
+    HandParams p = Quick(20'000);
+    p.touching = true;
+    p.bone_variation_pct = 12.0;
+    p.length_mm = 150.0 + 10.0 * seed;
+    p.seed = seed;
+    const GeneratedHand hand = GenerateHand(p);
+    ASSERT_TRUE(hand.truth);
+    EXPECT_EQ(CountEdges(hand.mesh).non_manifold, 0u);
+  }
 }
 
 TEST(GeneratorVariants, LowPolygonLoopSubdividedMeshIsOnTheSurfaceWithAnUnevenDensity) {

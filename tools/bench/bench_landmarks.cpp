@@ -1,5 +1,6 @@
 // Landmark accuracy, one row group per source of test hands, the held-back part apart:
-// - generator: varied generated hands (sizes, spreads, flexion, noise, forearm, left/right,
+// - generator: varied generated hands (bench::WideHand: sizes, bones, webs, spreads, touching,
+//   thumb, flexion, noise, no/short/long forearm, open/capped, smooth, low-poly, left/right,
 //   random orientations) against their exact truth;
 // - makehuman: hands cut from MakeHuman's base human (tools/testhands): tips against the
 //   surface tips, joints for plausibility;
@@ -138,7 +139,7 @@ int main(int argc, char** argv) {
     StabilityTable stab;
     for (int i = 0; i < hands + held_back; ++i) {
       const bool is_held = i >= hands;
-      const auto params = bench::VariedHand(is_held ? i - hands : i, vertices, is_held ? kHeldBackSeed : seed);
+      const auto params = bench::WideHand(is_held ? i - hands : i, vertices, is_held ? kHeldBackSeed : seed);
       bench::ScoredHand r = bench::ScoreGenerated(bench::EvaluateHand(params, finder, options), vertices);
       r.held_back = is_held;
       if (verbose || !r.ok) PrintHand(r);

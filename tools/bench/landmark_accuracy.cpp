@@ -7,6 +7,7 @@
 #include <map>
 
 #include "tools/synth/generate.h"
+#include "tools/synth/random.h"
 
 namespace handrig::bench {
 
@@ -24,10 +25,63 @@ synth::HandParams VariedHand(int i, size_t vertices, uint64_t seed_base) {
   return p;
 }
 
+synth::HandParams WideHand(int i, size_t vertices, uint64_t seed_base) {
+  synth::HandParams p = VariedHand(i, vertices, seed_base);
+  synth::Random rng(synth::StreamSeed(p.seed, synth::Stream::Pose) ^ 0x5eedull);
+  p.length_mm = std::round(rng.Uniform(150.0, 230.0));
+  p.bone_variation_pct = 12.0;
+  p.web_fraction = std::round(rng.Uniform(0.33, 0.48) * 100.0) / 100.0;
+  p.smooth = rng.Uniform() < 0.35;
+  p.capped = rng.Uniform() < 0.35;
+  const double forearm = rng.Uniform();
+  p.forearm_mm = forearm < 0.3 ? 0.0 : forearm < 0.6 ? std::round(rng.Uniform(10.0, 40.0)) : std::round(rng.Uniform(100.0, 150.0));
+  const double thumb = rng.Uniform();
+  p.thumb_adduction = thumb < 0.3 ? 1.0 : thumb < 0.45 ? 0.5 : 0.0;
+  p.touching = rng.Uniform() < 0.25;
+  if (p.touching) {
+    // Fingers in contact: spread 0, and the webs where the slot between them opens (0.3-0.55,
+    // too far along for every --web value).
+    p.spread_deg = 0.0;
+    p.web_fraction = 0.0;
+  }
+  if (rng.Uniform() < 0.25) {
+    p.low_poly_vertices = 3000;  // an artist's mesh: smooth, then Loop-subdivided
+    p.smooth = true;
+  }
+  return p;
+}
+
+std::string HandVariantName(const synth::HandParams& p) {
+  char buf[256];
+  std::snprintf(buf, sizeof(buf), "seed %llu L%.0f", static_cast<unsigned long long>(p.seed), p.length_mm);
+  std::string out = buf;
+  auto add = [&](const char* fmt, double v) {
+    std::snprintf(buf, sizeof(buf), fmt, v);
+    out += buf;
+  };
+  if (p.bone_variation_pct > 0) add(" bones%.0f", p.bone_variation_pct);
+  if (p.web_fraction > 0) add(" web%.2f", p.web_fraction);
+  if (p.touching) out += " touching";
+  else add(" spread%.0f", p.spread_deg);
+  if (p.thumb_adduction > 0) add(" thumb-add%.1f", p.thumb_adduction);
+  add(" f%.0f", p.forearm_mm);
+  if (p.capped) out += " capped";
+  if (p.smooth) out += " smooth";
+  if (p.low_poly_vertices > 0) add(" lowpoly%.0f", static_cast<double>(p.low_poly_vertices));
+  out += p.hand == Handedness::Left ? " left" : " right";
+  return out;
+}
+
 HandResult EvaluateHand(const synth::HandParams& params, LandmarkFinder& finder, const LandmarkOptions& options) {
   HandResult r;
   r.params = params;
-  const synth::GeneratedHand g = synth::GenerateHand(params);
+  synth::GeneratedHand g;
+  try {
+    g = synth::GenerateHand(params);
+  } catch (const std::exception& e) {
+    r.error = std::string("the generator failed: ") + e.what();
+    return r;
+  }
   const HandLandmarks& truth = *g.truth;
   const auto t0 = std::chrono::steady_clock::now();
   try {

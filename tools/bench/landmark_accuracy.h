@@ -13,6 +13,13 @@ namespace handrig::bench {
 
 // The varied hands: size, spread, flexion, noise, forearm, hand and orientation from the index.
 synth::HandParams VariedHand(int index, size_t vertices, uint64_t seed_base);
+// The generator test set of bench_landmarks: VariedHand, 150-230 mm, with every bone varied
+// +-12 %, and the variants drawn at random from the seed: web margins 0.33-0.48 along the
+// proximal phalanx (touching fingers: where their slot opens), smooth, capped, no / short / long forearm, thumb abducted / half / adducted,
+// fingers touching, low-polygon Loop-subdivided.
+synth::HandParams WideHand(int index, size_t vertices, uint64_t seed_base);
+// What WideHand (or VariedHand) drew, short: "seed 1003 L187 bones12 web0.42 smooth ...".
+std::string HandVariantName(const synth::HandParams& params);
 
 struct JointError {
   double along = 0;   // signed error along the joint's bone (truth parent -> joint), mm

@@ -112,9 +112,7 @@ Plausibility CheckPlausibility(const io::Mesh& mesh, const std::array<dvec3, kJo
 ScoredHand ScoreGenerated(const HandResult& r, size_t vertices) {
   ScoredHand s;
   s.source = "generator";
-  char name[96];
-  std::snprintf(name, sizeof(name), "seed %llu", static_cast<unsigned long long>(r.params.seed));
-  s.name = name;
+  s.name = HandVariantName(r.params);
   s.vertices = vertices;
   s.ok = r.ok;
   s.error = r.error;

@@ -175,6 +175,8 @@ HandShape BuildHandShape(const HandParams& params) {
   }
   HandSkeleton sk = BuildSkeleton(params, l1);
   WebPads pads;
+  // Touching fingers leave only a narrow slot, which the default fillet would close.
+  if (params.touching) pads.web_blend_scale = kWebBlendScale;
   if (params.web_fraction > 0.0) {
     // The pads between the fingers are what carries a web distally (the breadth beside the
     // index and little MCPs does not see them): bisect each one's reach until its web margin
@@ -183,8 +185,8 @@ HandShape BuildHandShape(const HandParams& params) {
     pads.web_blend_scale = kWebBlendScale;
     std::array<double, 3> lo, hi;
     pads.span = true;
-    lo.fill(0.0);
-    hi.fill(1.2);
+    lo.fill(-1.0);
+    hi.fill(1.5);
     for (int i = 0; i < 24; ++i) {
       for (int w = 0; w < 3; ++w) pads.reach[w] = 0.5 * (lo[w] + hi[w]);
       const HandSdf trial(sk, params.forearm_mm, !params.smooth, pads);
@@ -198,7 +200,7 @@ HandShape BuildHandShape(const HandParams& params) {
       const double got = WebFraction(sk, w, webs[w]);
       if (std::fabs(got - params.web_fraction) > 0.01) {
         char buf[200];
-        std::snprintf(buf, sizeof buf, "web = %g: this hand's web %d reaches %.3f of the proximal phalanx at most",
+        std::snprintf(buf, sizeof buf, "web = %g: this hand's web %d comes no nearer than %.3f of the proximal phalanx (its pad's range)",
                       params.web_fraction, w, got);
         throw ParamError(buf);
       }
@@ -313,7 +315,19 @@ GeneratedHand GenerateHand(const HandParams& params) {
     } else {
       // Ground truth on the final field, in the canonical frame, then mirrored and placed.
       const auto t2 = Clock::now();
-      const CanonicalRoots roots = FindRoots(InsetField(shape.field, RootInsetMm(params, shape.skeleton)), shape.skeleton);
+      // Touching fingers: where the slot between two is narrower than usual, a deeper inset.
+      double inset = RootInsetMm(params, shape.skeleton);
+      CanonicalRoots roots;
+      for (int attempt = 0;; ++attempt) {
+        try {
+          roots = FindRoots(InsetField(shape.field, inset), shape.skeleton);
+          break;
+        } catch (const std::runtime_error&) {
+          if (!params.touching || attempt == 3) throw;
+          inset += RootInsetMm(params, shape.skeleton);
+        }
+      }
+      gen["root_inset_mm"] = inset;
       const BreadthPoints breadth = MeasureBreadth(shape.field, shape.skeleton);
       const dmat4 mirror = left ? glm::scale(dmat4(1.0), dvec3(-1.0, 1.0, 1.0)) : dmat4(1.0);
       const dmat4 to_output = out.paper_to_output * mirror;

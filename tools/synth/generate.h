@@ -44,7 +44,9 @@ struct HandShape {
 HandShape BuildHandShape(const HandParams& params);
 
 // How far inside the surface the truth's roots are found: 0, but for touching fingers (whose
-// webs are where the slot between them opens once the contact overlap is taken off).
+// webs are where the slot between them opens once the contact overlap is taken off; where a
+// slot is too narrow for that, GenerateHand takes two, three or four times it and says so in
+// the generator JSON's root_inset_mm).
 double RootInsetMm(const HandParams& params, const HandSkeleton& skeleton);
 
 // Canonical paper frame (mm, already mirrored for a left hand) -> output coordinates.

@@ -179,7 +179,10 @@ HandSdf::HandSdf(const HandSkeleton& sk, double forearm_mm, bool skin_details, c
   // side of the palm distally so the webs' palmar margin lies ~40 % along the proximal phalanx.
   for (int f = 1; f + 1 < kFingerCount; ++f) {
     const int ma = FingerFirstJoint(static_cast<Finger>(f)) + 1, mb = FingerFirstJoint(static_cast<Finger>(f + 1)) + 1;
-    const dvec3 axis = glm::normalize(sk.bone_axis[ma] + sk.bone_axis[mb]);
+    dvec3 axis = glm::normalize(sk.bone_axis[ma] + sk.bone_axis[mb]);
+    // A spanning pad stays in the palm plane, where the web is measured: following flexed
+    // fingers palmar its far end would leave that plane and stop carrying the web.
+    if (pads.span) axis = glm::normalize(dvec3(axis.x, 0.0, axis.z));
     const double reach = 0.5 * (sk.bone_length[ma] + sk.bone_length[mb]) * pads.reach[f - 1];
     const double start = -0.5 * kPadAxial * s;  // spanning pads: from here to the reach
     const double centre_u = pads.span ? 0.5 * (start + reach) : reach;

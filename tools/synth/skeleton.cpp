@@ -124,8 +124,7 @@ HandSkeleton BuildSkeleton(const HandParams& params, double lateral_scale) {
   sk.lateral_scale = w;
   const auto nominal = NominalBoneLengthsMm();
   // Individual proportions: each bone scaled by its own factor, from a stream of its own so that
-  // the pose and the noise stay those of the seed. The carpus stays: a metacarpal's length moves
-  // its MCP, not its base.
+  // the pose and the noise stay those of the seed.
   std::array<double, kJointCount> factor;
   factor.fill(1.0);
   if (params.bone_variation_pct > 0.0) {
@@ -156,35 +155,37 @@ HandSkeleton BuildSkeleton(const HandParams& params, double lateral_scale) {
   abduction[3] = std::min(abduction[3], abduction[2] - kMinDivergenceDeg);
   abduction[4] = std::min(abduction[4], abduction[3] - kMinDivergenceDeg);
 
-  // MCP of each finger: on the arc, or (bones varied) its metacarpal's length from the base.
+  // MCP of each finger on the arc, its CMC a metacarpal's length proximal: a varied metacarpal
+  // moves its base within the carpus, so the knuckles and the webs keep their order.
   std::array<dvec3, kFingerCount> mcps{}, cmcs{};
   for (int f = 1; f < kFingerCount; ++f) {
     const int first = FingerFirstJoint(static_cast<Finger>(f));
     const RayLayout& ray = kRays[f];
-    const dvec3 mcp = {ray.mcp_x * w, 0.0, ray.mcp_z * s};
+    mcps[f] = {ray.mcp_x * w, 0.0, ray.mcp_z * s};
     const double dx = (ray.mcp_x - ray.cmc_x) * w;
-    const double len = nominal[first] * s;
-    cmcs[f] = {ray.cmc_x * w, 0.0, mcp.z - std::sqrt(len * len - dx * dx)};
-    mcps[f] = factor[first] == 1.0 ? mcp : cmcs[f] + factor[first] * (mcp - cmcs[f]);
+    const double len = sk.bone_length[first];
+    cmcs[f] = {ray.cmc_x * w, 0.0, mcps[f].z - std::sqrt(len * len - dx * dx)};
   }
   auto proximal_flexion = [&](int f) { return kFingerFlexion[0] * params.flexion_deg * flexion_jitter[f]; };
 
   if (params.touching) {
-    // Each finger turned towards its neighbour (from the middle out) until its PIP lies a
-    // half-width plus a half-width from the neighbour's bones, less the overlap: the proximal
-    // phalanges converge, so the web between them stays open and the fingers meet at the PIP.
-    // The proximal phalanx's end for an abduction, and its distance from the neighbour's
-    // proximal + middle phalanx (taken straight on: the contact is near the PIPs).
-    auto pip_of = [&](int f, double az, double extend) {
+    // Each finger turned towards its neighbour (from the middle out) until the middle of its
+    // middle phalanx lies a half-width plus a half-width from the neighbour's bones, less the
+    // overlap: the fingers converge gently, so the slot between the proximal phalanges (and
+    // the web at its end) stays open and they meet from the PIPs on. The phalanges are taken
+    // straight on (the contact is what matters, not where exactly along the finger).
+    auto point_of = [&](int f, double az, double along_middle) {
       const int mcp = FingerFirstJoint(static_cast<Finger>(f)) + 1;
       dvec3 axis = Direction(az, 0.0), dorsal = {0.0, 1.0, 0.0};
       Flex(axis, dorsal, proximal_flexion(f));
-      return mcps[f] + (sk.bone_length[mcp] + extend * sk.bone_length[mcp + 1]) * axis;
+      return mcps[f] + (sk.bone_length[mcp] + along_middle * sk.bone_length[mcp + 1]) * axis;
     };
     auto touch = [&](int f, int neighbour) {
-      const double gap = (FingerHalfWidthMm(static_cast<Finger>(f), 1) + FingerHalfWidthMm(static_cast<Finger>(neighbour), 1)) * w -
-                         kTouchOverlapMm * s;
-      const dvec3 a = mcps[neighbour], b = pip_of(neighbour, abduction[neighbour], 1.0);
+      auto half_width = [](int g) {
+        return 0.5 * (FingerHalfWidthMm(static_cast<Finger>(g), 1) + FingerHalfWidthMm(static_cast<Finger>(g), 2));
+      };
+      const double gap = (half_width(f) + half_width(neighbour)) * w - kTouchOverlapMm * s;
+      const dvec3 a = mcps[neighbour], b = point_of(neighbour, abduction[neighbour], 1.0);
       auto distance = [&](const dvec3& p) {
         const double t = std::clamp(glm::dot(p - a, b - a) / glm::dot(b - a, b - a), 0.0, 1.0);
         return glm::distance(p, a + t * (b - a));
@@ -195,7 +196,7 @@ HandSkeleton BuildSkeleton(const HandParams& params, double lateral_scale) {
       double apart = abduction[neighbour], crossed = abduction[neighbour] + towards * 30.0;
       for (int i = 0; i < 60; ++i) {
         const double mid = 0.5 * (apart + crossed);
-        (distance(pip_of(f, mid, 0.0)) < gap ? crossed : apart) = mid;
+        (distance(point_of(f, mid, 0.5)) < gap ? crossed : apart) = mid;
       }
       abduction[f] = crossed;
     };

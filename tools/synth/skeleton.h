@@ -25,9 +25,9 @@ struct HandSkeleton {
   double lateral_scale = 1.0;                         // scales positions across the hand and every cross-section
 };
 
-// Touching fingers overlap this much (mm, nominal hand) at the PIPs, so that they meet whatever
-// the mesh's resolution; their webs are found on the surface inset by kTouchRootInsetMm, where
-// the slot between the two fingers is open again.
+// Touching fingers overlap this much (mm, nominal hand) at their middle phalanges, so that
+// they meet whatever the mesh's resolution; their webs are found on the surface inset by
+// kTouchRootInsetMm, where the slot between the two fingers is open again.
 inline constexpr double kTouchOverlapMm = 0.5;
 inline constexpr double kTouchRootInsetMm = 0.75;
 
