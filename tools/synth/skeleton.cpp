@@ -60,9 +60,9 @@ constexpr double kThumbNailTiltDeg = 60.0;
 // Adducted (--thumb-adduction 1): the metacarpal closer to the index ray and nearly in the palm
 // plane, the phalanges parallel to the index finger, lying along the radial side of its
 // metacarpal head and proximal phalanx (the thumb's axis ~20 mm radial-palmar of the index's).
-constexpr double kThumbAdductedAzimuthDeg = 23.0;
+constexpr double kThumbAdductedAzimuthDeg = 25.0;
 constexpr double kThumbAdductedElevationDeg = 4.0;
-constexpr double kThumbAdductedTurnDeg = 21.0;
+constexpr double kThumbAdductedTurnDeg = 18.0;
 constexpr double kThumbAdductedPhalanxElevationDeg = 0.0;
 
 
