@@ -39,7 +39,7 @@ handrig_test(mesh_io_test SOURCES mesh_io_test.cpp LIBS handrig_io_mesh GTest::g
 add_test(NAME fuzz_parsers COMMAND ${PROJECT_SOURCE_DIR}/tools/fuzz.sh 8)
 set_tests_properties(fuzz_parsers PROPERTIES LABELS fuzz TIMEOUT 900)
 handrig_test(synth_test SOURCES synth_test.cpp LIBS handrig_synth handrig_io_report)
-handrig_test(synth_variants_test SOURCES synth_variants_test.cpp LIBS handrig_synth)
+handrig_test(synth_variants_test SOURCES synth_variants_test.cpp LIBS handrig_synth handrig_landmark_accuracy)
 handrig_test(report_test SOURCES report_test.cpp LIBS handrig_io_report nlohmann_json::nlohmann_json)
 
 # CAN: wire protocol, transports, assembler.

@@ -8,9 +8,11 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <set>
 #include <string>
 #include <vector>
 
+#include "tools/bench/landmark_accuracy.h"
 #include "tools/synth/generate.h"
 #include "tools/synth/landmark_truth.h"
 
@@ -303,6 +305,41 @@ TEST(GeneratorVariants, OutOfRangeVariantOptionsAreClearErrors) {
   EXPECT_NE(message([](HandParams& p) { p.low_poly_vertices = 20'000; p.target_vertices = 15'000; }).find("low-poly"),
             std::string::npos);
   EXPECT_EQ(message([](HandParams& p) { p.web_fraction = 0.0; p.low_poly_vertices = 3000; }), "");
+}
+
+// bench_landmarks' generator set: every variant drawn in the tuned part and in the held-back
+// part, which has seeds of its own; the draws are fixed by the seeds and all valid.
+TEST(GeneratorVariants, TheBenchSetDrawsEveryVariantInBothParts) {
+  for (const uint64_t base : {uint64_t{1000}, uint64_t{90'000}}) {
+    const int count = base == 1000 ? 24 : 8;
+    int touching = 0, adducted = 0, half = 0, low_poly = 0, capped = 0, smooth = 0, no_forearm = 0, long_forearm = 0,
+        web = 0, left = 0;
+    std::set<uint64_t> seeds;
+    for (int i = 0; i < count; ++i) {
+      const HandParams p = bench::WideHand(i, 200'000, base);
+      EXPECT_NO_THROW(p.Validate());
+      EXPECT_EQ(bench::HandVariantName(p), bench::HandVariantName(bench::WideHand(i, 200'000, base)));
+      EXPECT_GE(p.length_mm, 150.0);
+      EXPECT_LE(p.length_mm, 230.0);
+      EXPECT_EQ(p.bone_variation_pct, 12.0);
+      seeds.insert(p.seed);
+      EXPECT_EQ(p.seed >= 90'000, base == 90'000) << p.seed;
+      touching += p.touching;
+      adducted += p.thumb_adduction == 1.0;
+      half += p.thumb_adduction == 0.5;
+      low_poly += p.low_poly_vertices > 0;
+      capped += p.capped;
+      smooth += p.smooth;
+      no_forearm += p.forearm_mm == 0.0;
+      long_forearm += p.forearm_mm >= 100.0;
+      web += p.web_fraction > 0.0;
+      left += p.hand == Handedness::Left;
+    }
+    EXPECT_EQ(seeds.size(), size_t(count));
+    for (const int n : {touching, adducted, half, low_poly, capped, smooth, no_forearm, long_forearm, web, left}) {
+      EXPECT_GT(n, 0) << "base " << base;
+    }
+  }
 }
 
 TEST(GeneratorVariants, HelpListsTheVariantOptions) {
