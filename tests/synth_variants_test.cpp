@@ -307,6 +307,42 @@ TEST(GeneratorVariants, OutOfRangeVariantOptionsAreClearErrors) {
   EXPECT_EQ(message([](HandParams& p) { p.web_fraction = 0.0; p.low_poly_vertices = 3000; }), "");
 }
 
+// Whatever the variant, the truth is the hand's: every joint well inside the surface, every
+// tip on it (the distal caps end at the tip joints and nothing else reaches there).
+TEST(GeneratorVariants, JointsInsideAndTipsOnTheSurfaceForEveryVariant) {
+  std::vector<std::pair<std::string, HandParams>> cases;
+  auto add = [&](const std::string& name, auto change) {
+    HandParams p = Quick();
+    p.seed = 21;
+    change(p);
+    cases.emplace_back(name, p);
+  };
+  add("bones", [](HandParams& p) { p.bone_variation_pct = 12; });
+  add("web", [](HandParams& p) { p.web_fraction = 0.48; p.spread_deg = 15; });
+  add("adducted", [](HandParams& p) { p.thumb_adduction = 1.0; p.flexion_deg = 10; });
+  add("touching", [](HandParams& p) { p.touching = true; p.bone_variation_pct = 12; p.length_mm = 150; });
+  add("everything", [](HandParams& p) {
+    p.touching = true;
+    p.thumb_adduction = 1.0;
+    p.bone_variation_pct = 12;
+    p.length_mm = 230;
+    p.smooth = true;
+  });
+  for (const auto& [name, p] : cases) {
+    const HandShape shape = BuildHandShape(p);
+    const HandSkeleton& sk = shape.skeleton;
+    for (int j = 0; j < kJointCount; ++j) {
+      const float v = shape.field.Value(glm::vec3(sk.joints[j]));
+      const bool tip = j != 0 && j == FingerTipJoint(*JointFinger(j));
+      if (tip) {
+        EXPECT_NEAR(v, 0.0f, 0.3f) << name << " " << kJointNames[j];
+      } else {
+        EXPECT_LT(v, -1.5f) << name << " " << kJointNames[j];
+      }
+    }
+  }
+}
+
 // bench_landmarks' generator set: every variant drawn in the tuned part and in the held-back
 // part, which has seeds of its own; the draws are fixed by the seeds and all valid.
 TEST(GeneratorVariants, TheBenchSetDrawsEveryVariantInBothParts) {
