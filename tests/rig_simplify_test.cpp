@@ -62,6 +62,33 @@ TEST(SimplifySkinnedMesh, LandsNearTheTargetAndCarriesWeightsOver) {
   EXPECT_EQ(full.indices, copy.indices);
 }
 
+// The clustering pre-pass very large scans get (forced here on a 100k-vertex hand): the same
+// guarantees, and a surface about as close to the full one as the direct path's.
+TEST(SimplifySkinnedMesh, ClusteringPrePassKeepsTheGuarantees) {
+  const io::ModelMesh& full = FullModel().mesh;
+  const size_t target = 5'000;
+  SimplifyReport direct, clustered;
+  const io::ModelMesh d = SimplifySkinnedMesh(full, target, &direct);
+  const io::ModelMesh c = SimplifySkinnedMesh(full, target, &clustered, /*sloppy_above_triangles=*/1000);
+  EXPECT_EQ(direct.sloppy_triangles, 0u);
+  ASSERT_GT(clustered.sloppy_triangles, 0u) << "the pre-pass ran";
+  EXPECT_LT(clustered.sloppy_triangles, full.triangle_count() / 2);
+  EXPECT_GE(clustered.sloppy_triangles, 10 * 2 * target * 95 / 100);
+  std::printf("direct: %zu vertices, error %.3f mm; clustered to %zu triangles first: %zu vertices, error %.3f mm\n",
+              d.vertex_count(), direct.error * 1e3, clustered.sloppy_triangles, c.vertex_count(), clustered.error * 1e3);
+  EXPECT_NEAR(static_cast<double>(c.vertex_count()), static_cast<double>(target), 0.05 * target);
+  EXPECT_LT(clustered.error, 1e-3);
+  EXPECT_LT(clustered.error, 3.0 * direct.error + 1e-4);
+  EXPECT_LT(clustered.normals_from_full, c.vertex_count() / 100);
+  for (uint32_t i : c.indices) ASSERT_LT(i, c.vertex_count());
+  for (size_t v = 0; v < c.vertex_count(); ++v) {
+    const uint32_t src = clustered.source_vertex[v];
+    ASSERT_LT(src, full.vertex_count());
+    for (int k = 0; k < 3; ++k) ASSERT_EQ(c.positions[3 * v + k], full.positions[3 * size_t{src} + k]);
+    for (int k = 0; k < 4; ++k) ASSERT_EQ(c.weights[4 * v + k], full.weights[4 * size_t{src} + k]);
+  }
+}
+
 TEST(SimplifySkinnedMesh, PlaybackMeshSkinsLikeTheFullMesh) {
   const io::ModelMesh& full = FullModel().mesh;
   SimplifyReport rep;

@@ -13,7 +13,8 @@
 
 namespace handrig {
 
-io::ModelMesh SimplifySkinnedMesh(const io::ModelMesh& full, size_t target_vertices, SimplifyReport* report) {
+io::ModelMesh SimplifySkinnedMesh(const io::ModelMesh& full, size_t target_vertices, SimplifyReport* report,
+                                  size_t sloppy_above_triangles) {
   const size_t n = full.vertex_count();
   if (full.positions.size() % 3 != 0 || full.normals.size() != full.positions.size() || full.indices.size() % 3 != 0 ||
       full.joints.size() != 4 * n || full.weights.size() != 4 * n) {
@@ -34,15 +35,53 @@ io::ModelMesh SimplifySkinnedMesh(const io::ModelMesh& full, size_t target_verti
     return full;
   }
 
+  // A very large mesh is first thinned by vertex clustering (meshopt_simplifySloppy: one pass,
+  // little memory), its vertices compacted, then simplified as below: on 10M triangles that is half
+  // the time and a fraction of the memory of meshopt_simplify on the whole (which keeps ~100 bytes
+  // per vertex of the input). Clustering at a tenth of the input's triangles merges vertices a
+  // fraction of a millimetre apart on a hand scan, far below what the playback copy keeps.
+  std::vector<uint32_t> base_indices;     // what meshopt_simplify starts from (empty: the full mesh's)
+  std::vector<float> base_positions;      // its vertices (compacted; empty: the full mesh's)
+  std::vector<uint32_t> base_to_full;     // base vertex -> full vertex
+  double sloppy_error = 0.0;
+  const size_t target_triangles = target_vertices * 2;
+  if (full.triangle_count() > sloppy_above_triangles && full.triangle_count() > 10 * target_triangles) {
+    const size_t keep = std::max(sloppy_above_triangles / 2, 10 * target_triangles);
+    base_indices.resize(full.indices.size());
+    float e = 0.0f;
+    const size_t kept = meshopt_simplifySloppy(base_indices.data(), full.indices.data(), full.indices.size(),
+                                               full.positions.data(), n, 3 * sizeof(float), 3 * keep, 1.0f, &e);
+    base_indices.resize(kept);
+    std::vector<uint32_t> remap(n);
+    const size_t m = meshopt_optimizeVertexFetchRemap(remap.data(), base_indices.data(), base_indices.size(), n);
+    if (m >= 3 && m < n) {
+      meshopt_remapIndexBuffer(base_indices.data(), base_indices.data(), base_indices.size(), remap.data());
+      base_positions.resize(3 * m);
+      base_to_full.resize(m);
+      for (size_t v = 0; v < n; ++v) {
+        if (remap[v] == ~0u) continue;
+        base_to_full[remap[v]] = static_cast<uint32_t>(v);
+        std::copy_n(&full.positions[3 * v], 3, &base_positions[3 * size_t{remap[v]}]);
+      }
+      sloppy_error = e;
+      rep.sloppy_triangles = base_indices.size() / 3;
+    } else {
+      base_indices.clear();
+    }
+  }
+  const std::vector<uint32_t>& in_indices = base_indices.empty() ? full.indices : base_indices;
+  const std::vector<float>& in_positions = base_positions.empty() ? full.positions : base_positions;
+  const size_t in_n = in_positions.size() / 3;
+
   // A closed surface has about two triangles per vertex: aim there, then correct once.
-  std::vector<uint32_t> out(full.indices.size());
-  size_t target_indices = std::min(full.indices.size(), 6 * target_vertices);
+  std::vector<uint32_t> out(in_indices.size());
+  size_t target_indices = std::min(in_indices.size(), 6 * target_vertices);
   size_t count = 0, used = 0;
   float error = 0.0f;
-  std::vector<uint8_t> seen(n);
+  std::vector<uint8_t> seen(in_n);
   for (int pass = 0; pass < 3; ++pass) {
     // target_error 1 (the whole extent): the vertex count decides, not an error bound.
-    count = meshopt_simplify(out.data(), full.indices.data(), full.indices.size(), full.positions.data(), n,
+    count = meshopt_simplify(out.data(), in_indices.data(), in_indices.size(), in_positions.data(), in_n,
                              3 * sizeof(float), target_indices, 1.0f, 0, &error);
     std::fill(seen.begin(), seen.end(), 0);
     used = 0;
@@ -52,10 +91,22 @@ io::ModelMesh SimplifySkinnedMesh(const io::ModelMesh& full, size_t target_verti
     }
     rep.passes = pass + 1;
     const double ratio = static_cast<double>(used) / static_cast<double>(target_vertices);
-    if (ratio <= 1.02 || count <= 3) break;
-    target_indices = static_cast<size_t>(std::floor(static_cast<double>(target_indices) / ratio)) / 3 * 3;
+    // Too many vertices: aim lower. Too few (a clustered or open mesh has more triangles per
+    // vertex): aim higher, unless nothing more is left to keep.
+    const bool too_few = ratio < 0.95 && target_indices < in_indices.size();
+    if ((ratio <= 1.02 && !too_few) || count <= 3) break;
+    target_indices = std::min(in_indices.size(),
+                              static_cast<size_t>(std::floor(static_cast<double>(target_indices) / ratio)) / 3 * 3);
   }
+  seen = {};
   out.resize(count);
+  // Back to the full mesh's vertex numbers.
+  if (!base_to_full.empty()) {
+    for (uint32_t& i : out) i = base_to_full[i];
+    base_indices = {};
+    base_positions = {};
+    base_to_full = {};
+  }
   // A small closed piece (a scan's floater) ends as two triangles back to back: drop such pairs.
   {
     std::vector<std::array<uint32_t, 4>> keys(count / 3);
@@ -114,7 +165,8 @@ io::ModelMesh SimplifySkinnedMesh(const io::ModelMesh& full, size_t target_verti
   }
   rep.vertices = m;
   rep.triangles = s.triangle_count();
-  rep.error = static_cast<double>(error) *
+  // Errors relative to the extent; the two passes' add up (a bound on the chain).
+  rep.error = (static_cast<double>(error) + sloppy_error) *
               static_cast<double>(meshopt_simplifyScale(full.positions.data(), n, 3 * sizeof(float)));
   if (report) *report = std::move(rep);
   return s;

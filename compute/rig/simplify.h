@@ -20,12 +20,16 @@ struct SimplifyReport {
   int passes = 0;                     // simplification runs needed to land near the target
   size_t normals_from_full = 0;       // vertices whose normal came from the full mesh (see above)
   size_t dropped_triangles = 0;       // back-to-back pairs (what small closed pieces collapse into), removed
+  size_t sloppy_triangles = 0;        // triangles after the clustering pre-pass (0: none ran)
   std::vector<uint32_t> source_vertex;  // per simplified vertex: its index in the full mesh
 };
 
 // Aims at target_vertices (within a few percent; fewer when the topology allows no more
-// collapses). A target at or above the full count returns the mesh unchanged. Throws RigError on
-// inconsistent arrays or a target below 4.
-io::ModelMesh SimplifySkinnedMesh(const io::ModelMesh& full, size_t target_vertices, SimplifyReport* report = nullptr);
+// collapses). A target at or above the full count returns the mesh unchanged. A mesh of more than
+// sloppy_above_triangles (and ten times the target's) is first clustered down to half that (or ten
+// times the target's), then simplified. Throws RigError on inconsistent arrays or a target below 4.
+inline constexpr size_t kSloppyAboveTriangles = 4'000'000;
+io::ModelMesh SimplifySkinnedMesh(const io::ModelMesh& full, size_t target_vertices, SimplifyReport* report = nullptr,
+                                  size_t sloppy_above_triangles = kSloppyAboveTriangles);
 
 }  // namespace handrig
