@@ -83,6 +83,6 @@ if(HANDRIG_BUILD_BENCHMARKS)
   add_executable(bench_draco bench/bench_draco.cpp)
   target_link_libraries(bench_draco PRIVATE handrig_io_gltf handrig_rig handrig_synth ${HANDRIG_DRACO_TARGET} Eigen3::Eigen)
   # The same model's mesh in spatial parts, serial and parallel: time, memory, bytes.
-  add_executable(bench_draco_parts bench/bench_draco_parts.cpp)
+  add_executable(bench_draco_parts bench/bench_draco_parts.cpp handrig/peak_memory.cpp)
   target_link_libraries(bench_draco_parts PRIVATE handrig_io_gltf ${HANDRIG_DRACO_TARGET} CLI11::CLI11)
 endif()

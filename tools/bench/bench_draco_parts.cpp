@@ -25,27 +25,12 @@
 #include <draco/mesh/mesh.h>
 
 #include "io/gltf/hand_model_glb.h"
+#include "tools/handrig/peak_memory.h"
 
 using namespace handrig;
 using Clock = std::chrono::steady_clock;
 
 namespace {
-
-double PeakMbAndReset() {
-  double kb = 0;
-  if (FILE* f = std::fopen("/proc/self/status", "r")) {
-    char line[256];
-    while (std::fgets(line, sizeof line, f)) {
-      if (std::strncmp(line, "VmHWM:", 6) == 0) kb = std::strtod(line + 6, nullptr);
-    }
-    std::fclose(f);
-  }
-  if (FILE* f = std::fopen("/proc/self/clear_refs", "w")) {
-    std::fputs("5", f);
-    std::fclose(f);
-  }
-  return kb / 1024.0;
-}
 
 template <class T>
 void AddAttribute(draco::Mesh& mesh, draco::GeometryAttribute::Type type, int components, draco::DataType data_type,
@@ -151,7 +136,7 @@ int main(int argc, char** argv) {
       double best = 1e30, peak = 0;
       size_t bytes = 0, vertices = 0;
       for (int r = 0; r < repeat; ++r) {
-        PeakMbAndReset();
+        cli::TakePeakRssMb();
         const auto t0 = Clock::now();
         std::vector<size_t> sizes(parts), counts(parts);
         std::vector<std::thread> pool;
@@ -167,7 +152,7 @@ int main(int argc, char** argv) {
         for (unsigned w = 0; w < t; ++w) pool.emplace_back(worker);
         for (auto& th : pool) th.join();
         best = std::min(best, std::chrono::duration<double>(Clock::now() - t0).count());
-        peak = std::max(peak, PeakMbAndReset());
+        peak = std::max(peak, cli::TakePeakRssMb());
         bytes = std::accumulate(sizes.begin(), sizes.end(), size_t{0});
         vertices = std::accumulate(counts.begin(), counts.end(), size_t{0});
       }
