@@ -191,7 +191,7 @@ void JointsJob::Run() const {
       // from the tip by the phalanges' lengths for this hand's size (not as fractions of the
       // line to the roots, whose height varies with the spread: adducted fingers raise the webs).
       const double dp = kDistalLength[f] * hand_scale, mp = kMiddleLength[f] * hand_scale;
-      const double s_dip_prior = s_tip - dp, s_pip_prior = s_tip - dp - mp;
+      const double s_dip_prior = s_tip - dp;
       sj[2] = placed(best_cue(s_tip - 1.5 * dp, s_tip - 0.6 * dp), s_dip_prior, &weight[2]);
       sj[1] = placed(best_cue(std::min(sj[2], s_dip_prior) - 1.45 * mp, sj[2] - 0.55 * mp), sj[2] - mp, &weight[1]);
       // MCP: under the palm the skin shows it poorly (the knuckle is broad, the palmar side is
@@ -226,36 +226,6 @@ void JointsJob::Run() const {
       *tc = n ? st / n : 0;
       *wc = n ? sw / n : 0;
     };
-    // Under the palm: the proximal phalanx's centre line (a fit of section centres along it),
-    // continued to s.
-    auto continued_centre = [&](double s, double s_lo, double s_hi, double* tc, double* wc) {
-      double n = 0, ms = 0, mt = 0, mw = 0;
-      for (uint32_t bb = 0; bb < bins; ++bb) {
-        const double sb = s_of(bb);
-        if (sb < s_lo || sb > s_hi || !ok[bb]) continue;
-        n += 1;
-        ms += sb;
-        mt += 0.5 * (fp.t_max[bb] + fp.t_min[bb]);
-        mw += 0.5 * (fp.w_max[bb] + fp.w_min[bb]);
-      }
-      if (n < 4) {
-        section_centre(s, tc, wc);
-        return;
-      }
-      ms /= n;
-      mt /= n;
-      mw /= n;
-      double sxx = 0, sxt = 0, sxw = 0;
-      for (uint32_t bb = 0; bb < bins; ++bb) {
-        const double sb = s_of(bb);
-        if (sb < s_lo || sb > s_hi || !ok[bb]) continue;
-        sxx += (sb - ms) * (sb - ms);
-        sxt += (sb - ms) * (0.5 * (fp.t_max[bb] + fp.t_min[bb]) - mt);
-        sxw += (sb - ms) * (0.5 * (fp.w_max[bb] + fp.w_min[bb]) - mw);
-      }
-      *tc = mt + (sxx > 1e-9 ? sxt / sxx : 0) * (s - ms);
-      *wc = mw + (sxx > 1e-9 ? sxw / sxx : 0) * (s - ms);
-    };
     auto centre_at = [&](double s) {
       double tc = 0, wc = 0;
       section_centre(s, &tc, &wc);
@@ -284,14 +254,6 @@ void JointsJob::Run() const {
         sxt += (sb - ms) * (fp.t_max[bb] - mt);
       }
       return glm::normalize(a + (sxx > 1e-9 ? sxt / sxx : 0.0) * t);
-    };
-    // The centre line's direction over [s_lo, s_hi] (3-D, from proximal to distal).
-    auto centre_direction = [&](double s_lo, double s_hi) {
-      double tc0 = 0, wc0 = 0, tc1 = 0, wc1 = 0;
-      continued_centre(s_lo, s_lo, s_hi, &tc0, &wc0);
-      continued_centre(s_hi, s_lo, s_hi, &tc1, &wc1);
-      const dvec3 d = (s_hi - s_lo) * a + (tc1 - tc0) * t + (wc1 - wc0) * w;
-      return glm::length(d) > 1e-9 ? glm::normalize(d) : a;
     };
     if (f > 0) {
       const dvec3 pip = centre_at(sj[1]), dip = centre_at(sj[2]);
