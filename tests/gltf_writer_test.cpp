@@ -223,6 +223,13 @@ TEST(GltfWriter, LargeMeshesAreStoredInPartsOnOneGrid) {
   EXPECT_EQ(copies, back.mesh.vertex_count() - n);
   EXPECT_LT(worst_seam, 1e-6) << "metres between two copies of a seam vertex";
 
+  // The parts are encoded in parallel: the file does not depend on how many threads did it.
+  DracoOptions one_thread = draco, four_threads = draco;
+  one_thread.encode_threads = 1;
+  four_threads.encode_threads = 4;
+  EXPECT_EQ(io::EncodeHandModelGlb(model, one_thread), glb);
+  EXPECT_EQ(io::EncodeHandModelGlb(model, four_threads), glb);
+
   // A mesh within the limit stays one primitive.
   draco.max_part_vertices = n;
   EXPECT_EQ(GltfJson(io::EncodeHandModelGlb(model, draco))["meshes"][0]["primitives"].size(), 1u);

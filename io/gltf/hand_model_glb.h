@@ -11,7 +11,8 @@
 // XRHandMeshModel drives by copying hand-space joint poses into the bones). Hand space is
 // the root node's frame. Units: metres. The mesh is one primitive, or for a mesh above
 // DracoOptions::max_part_vertices several (slabs of it, each its own Draco stream, all on one
-// position grid, seam vertices repeated in each slab); readers merge them (as this one does).
+// position grid, seam vertices repeated in each slab, encoded in parallel); readers merge them
+// (as this one does).
 //
 // extras (HandModel::extras_json, a JSON object; other keys pass through untouched): handrig
 // stores the landmarks report of io/report there plus the scan's name, and `handrig inspect`
@@ -42,9 +43,10 @@ struct DracoOptions {
   int normal_bits = 10;              // NORMAL quantisation (octahedral), 1..30
   int weight_bits = 12;              // WEIGHTS_0 quantisation, 11..30 (fewer cannot keep sums within 1e-3)
   int compression_level = 7;         // Draco 0 (fastest, sequential coding) .. 10 (smallest, slowest)
-  size_t max_part_vertices = 1'250'000;  // a larger compressed mesh is stored as several primitives (slabs on one
-                                         // position grid) encoded one after another: Draco's encoder holds ~500 bytes
-                                         // per vertex of what it encodes; 0: always one primitive
+  size_t max_part_vertices = 625'000;  // a larger compressed mesh is stored as several primitives (slabs on one
+                                       // position grid), each its own Draco stream: Draco's encoder holds ~500
+                                       // bytes per vertex of what it encodes; 0: always one primitive
+  unsigned encode_threads = 0;         // parts encoded at once (0: one per core); memory ~ threads x part
 };
 
 // Most primitives a model is split into (larger parts beyond this).

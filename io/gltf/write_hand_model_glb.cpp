@@ -1,16 +1,20 @@
 // WriteHandModelGlb: HandModel -> draco::Scene -> draco::GltfEncoder -> JSON chunk rewrite -> file.
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <limits>
 #include <memory>
 #include <numeric>
 #include <span>
 #include <string>
+#include <thread>
 
 #include <draco/attributes/point_attribute.h>
 #include <draco/compression/draco_compression_options.h>
+#include <draco/compression/expert_encode.h>
 #include <draco/core/draco_version.h>
 #include <draco/core/encoder_buffer.h>
 #include <draco/io/gltf_encoder.h>
@@ -293,6 +297,120 @@ std::unique_ptr<draco::Mesh> MakeDracoPart(const ModelMesh& in, std::span<const 
   return mesh;
 }
 
+// One part's Draco stream, encoded the way Draco's glTF encoder encodes a primitive
+// (GltfAsset::CompressMeshWithDraco: speed 10 - level, per-attribute quantisation, JOINTS and
+// WEIGHTS as generic attributes), with what its accessors need.
+struct EncodedPart {
+  draco::EncoderBuffer stream;        // the KHR_draco_mesh_compression buffer view's bytes
+  int64_t points = 0, faces = 0;      // as encoded (accessor counts)
+  std::array<int, 4> ids{};           // POSITION, NORMAL, JOINTS_0, WEIGHTS_0: unique ids in the stream
+  std::array<float, 3> min{}, max{};  // POSITION bounds of the part's points
+};
+
+EncodedPart EncodePart(draco::Mesh& mesh, const DracoOptions& options, int position_bits) {
+  EncodedPart out;
+  const draco::PointAttribute* position = mesh.GetNamedAttribute(draco::GeometryAttribute::POSITION);
+  out.min = {std::numeric_limits<float>::max(), std::numeric_limits<float>::max(), std::numeric_limits<float>::max()};
+  out.max = {-out.min[0], -out.min[1], -out.min[2]};
+  for (draco::PointIndex i(0); i < mesh.num_points(); ++i) {
+    std::array<float, 3> v;
+    position->GetMappedValue(i, v.data());
+    for (int k = 0; k < 3; ++k) out.min[k] = std::min(out.min[k], v[k]), out.max[k] = std::max(out.max[k], v[k]);
+  }
+  const draco::GeometryAttribute::Type types[4] = {draco::GeometryAttribute::POSITION, draco::GeometryAttribute::NORMAL,
+                                                   draco::GeometryAttribute::JOINTS, draco::GeometryAttribute::WEIGHTS};
+  std::array<int, 4> att{};
+  for (int a = 0; a < 4; ++a) {
+    att[a] = mesh.GetNamedAttributeId(types[a]);
+    if (att[a] < 0) Fail("internal: a part lacks an attribute");
+    out.ids[a] = static_cast<int>(mesh.attribute(att[a])->unique_id());
+  }
+  draco::ExpertEncoder encoder(mesh);
+  encoder.SetTrackEncodedProperties(true);
+  const int speed = 10 - options.compression_level;
+  encoder.SetSpeedOptions(speed, speed);
+  encoder.SetAttributeQuantization(att[0], position_bits);
+  encoder.SetAttributeQuantization(att[1], options.normal_bits);
+  encoder.SetAttributeQuantization(att[3], options.weight_bits);  // JOINTS_0 are integers: never quantised
+  mesh.attribute(att[2])->set_attribute_type(draco::GeometryAttribute::GENERIC);
+  mesh.attribute(att[3])->set_attribute_type(draco::GeometryAttribute::GENERIC);
+  const draco::Status status = encoder.EncodeToBuffer(&out.stream);
+  if (!status.ok()) Fail("Draco encoder failed on a part: " + status.error_msg_string());
+  out.points = static_cast<int64_t>(encoder.num_encoded_points());
+  out.faces = static_cast<int64_t>(encoder.num_encoded_faces());
+  return out;
+}
+
+// A stand-in for a part in the scene Draco's glTF encoder writes: one triangle with the part's
+// attributes, so the JSON has the part's primitive, accessors and Draco buffer view, which are
+// then pointed at the real stream.
+std::unique_ptr<draco::Mesh> StandIn() {
+  auto mesh = std::make_unique<draco::Mesh>();
+  mesh->set_num_points(3);
+  const float positions[9] = {0, 0, 0, 0.01f, 0, 0, 0, 0.01f, 0};
+  const float normals[9] = {0, 0, 1, 0, 0, 1, 0, 0, 1};
+  const uint8_t joints[12] = {};
+  const float weights[12] = {1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0};
+  AddAttribute(*mesh, draco::GeometryAttribute::POSITION, 3, draco::DT_FLOAT32, positions);
+  AddAttribute(*mesh, draco::GeometryAttribute::NORMAL, 3, draco::DT_FLOAT32, normals);
+  AddAttribute(*mesh, draco::GeometryAttribute::JOINTS, 4, draco::DT_UINT8, joints);
+  AddAttribute(*mesh, draco::GeometryAttribute::WEIGHTS, 4, draco::DT_FLOAT32, weights);
+  mesh->SetNumFaces(1);
+  mesh->SetFace(draco::FaceIndex(0), {draco::PointIndex(0), draco::PointIndex(1), draco::PointIndex(2)});
+  return mesh;
+}
+
+// The stand-ins' primitives pointed at the parts' streams: the Draco attribute ids, the accessor
+// counts and bounds, the index type; the BIN chunk rebuilt with each stand-in's stream replaced
+// (every buffer view 4-byte aligned, as Draco writes them). Returns the new BIN.
+std::vector<uint8_t> PointPrimitivesAtParts(json& gltf, std::span<const uint8_t> bin, const std::vector<EncodedPart>& parts) {
+  json& primitives = gltf["meshes"][0]["primitives"];
+  if (!primitives.is_array() || primitives.size() != parts.size()) Fail("unexpected JSON from Draco's glTF encoder (primitives)");
+  json& accessors = gltf["accessors"];
+  json& views = gltf["bufferViews"];
+  std::vector<int> part_of_view(views.size(), -1);
+  for (size_t p = 0; p < parts.size(); ++p) {
+    json& primitive = primitives[p];
+    json& ext = primitive["extensions"]["KHR_draco_mesh_compression"];
+    const EncodedPart& part = parts[p];
+    const char* names[4] = {"POSITION", "NORMAL", "JOINTS_0", "WEIGHTS_0"};
+    json ids = json::object();
+    for (int a = 0; a < 4; ++a) {
+      ids[names[a]] = part.ids[a];
+      accessors[primitive["attributes"][names[a]].get<size_t>()]["count"] = part.points;
+    }
+    ext["attributes"] = ids;
+    json& position = accessors[primitive["attributes"]["POSITION"].get<size_t>()];
+    position["min"] = part.min;
+    position["max"] = part.max;
+    json& indices = accessors[primitive["indices"].get<size_t>()];
+    indices["count"] = 3 * part.faces;
+    indices["componentType"] = part.points <= 0xff ? 5121 : part.points <= 0xffff ? 5123 : 5125;
+    indices.erase("min");
+    indices.erase("max");
+    part_of_view.at(ext["bufferView"].get<size_t>()) = static_cast<int>(p);
+  }
+  std::vector<uint8_t> out;
+  for (size_t v = 0; v < views.size(); ++v) {
+    json& view = views[v];
+    while (out.size() % 4) out.push_back(0);
+    const size_t offset = out.size();
+    if (part_of_view[v] >= 0) {
+      const draco::EncoderBuffer& stream = parts[part_of_view[v]].stream;
+      out.insert(out.end(), stream.data(), stream.data() + stream.size());
+    } else {
+      const size_t from = view.value("byteOffset", size_t{0}), length = view["byteLength"].get<size_t>();
+      if (from + length > bin.size()) Fail("unexpected buffer view from Draco's glTF encoder");
+      out.insert(out.end(), bin.begin() + static_cast<std::ptrdiff_t>(from), bin.begin() + static_cast<std::ptrdiff_t>(from + length));
+    }
+    view["byteOffset"] = offset;
+    view["byteLength"] = out.size() - offset;
+  }
+  while (out.size() % 4) out.push_back(0);
+  gltf["buffers"][0]["byteLength"] = out.size();
+  return out;
+}
+
 }  // namespace
 
 std::vector<uint8_t> EncodeHandModelGlb(const HandModel& model, const DracoOptions& options, GlbWriteStats* stats) {
@@ -335,9 +453,38 @@ std::vector<uint8_t> EncodeHandModelGlb(const HandModel& model, const DracoOptio
   const std::vector<uint8_t> part_of = PartOfTriangle(in, options, lo, hi);
   const size_t parts = part_of.empty() ? 1 : size_t{*std::max_element(part_of.begin(), part_of.end())} + 1;
 
+  // One part: Draco's glTF encoder encodes the mesh itself. Several: they are encoded here, on
+  // encode_threads threads (each builds its part, encodes it and frees it), and the scene gets a
+  // stand-in per part whose primitive is then pointed at the real stream.
   std::vector<std::unique_ptr<draco::Mesh>> meshes;
+  std::vector<EncodedPart> part_streams(parts > 1 ? parts : 0);
+  if (parts > 1) {
+    const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+    const unsigned threads =
+        static_cast<unsigned>(std::min<size_t>(parts, options.encode_threads ? options.encode_threads : cores));
+    std::atomic<size_t> next{0};
+    std::vector<std::exception_ptr> errors(threads);
+    auto worker = [&](unsigned w) {
+      try {
+        for (size_t part; (part = next++) < parts;) {
+          auto mesh = MakeDracoPart(in, normals_in, part_of, static_cast<uint8_t>(part), model.joints.size(), lo, hi);
+          part_streams[part] = EncodePart(*mesh, options, position_bits);
+        }
+      } catch (...) {
+        errors[w] = std::current_exception();
+        next = parts;  // the others stop after their current part
+      }
+    };
+    std::vector<std::thread> pool;
+    for (unsigned w = 1; w < threads; ++w) pool.emplace_back(worker, w);
+    worker(0);
+    for (std::thread& t : pool) t.join();
+    for (const std::exception_ptr& e : errors) {
+      if (e) std::rethrow_exception(e);
+    }
+  }
   for (size_t part = 0; part < parts; ++part) {
-    auto mesh = MakeDracoPart(in, normals_in, part_of, static_cast<uint8_t>(part), model.joints.size(), lo, hi);
+    auto mesh = parts > 1 ? StandIn() : MakeDracoPart(in, normals_in, part_of, 0, model.joints.size(), lo, hi);
     mesh->SetName(kNamePlaceholder);
     if (options.compress) {
       draco::DracoCompressionOptions draco_options;
@@ -455,6 +602,8 @@ std::vector<uint8_t> EncodeHandModelGlb(const HandModel& model, const DracoOptio
       set_target(accessor.get<int>(), 34962);            // ARRAY_BUFFER
     set_target(primitive["indices"].get<int>(), 34963);  // ELEMENT_ARRAY_BUFFER
   }
+  std::vector<uint8_t> bin(chunks.bin.begin(), chunks.bin.end());
+  if (!part_streams.empty()) bin = PointPrimitivesAtParts(gltf, chunks.bin, part_streams);
   size_t draco_bytes = 0;
   if (options.compress) {
     for (const json& primitive : gltf["meshes"][0]["primitives"]) {
@@ -462,7 +611,7 @@ std::vector<uint8_t> EncodeHandModelGlb(const HandModel& model, const DracoOptio
       draco_bytes += gltf["bufferViews"][view]["byteLength"].get<size_t>();
     }
   }
-  std::vector<uint8_t> out = BuildGlbContainer(gltf.dump(), chunks.bin);  // CheckModel: all text is valid UTF-8
+  std::vector<uint8_t> out = BuildGlbContainer(gltf.dump(), bin);  // CheckModel: all text is valid UTF-8
 
   if (stats) {
     stats->position_bits = position_bits;
