@@ -47,6 +47,9 @@ class ServeTest : public ::testing::Test {
     io::WriteHandModelGlb((root_ / "alice.glb").string(), hand);
     io::WriteHandModelGlb((root_ / "alice.playback.glb").string(), test::MakeTestHand({.rings_per_bone = 3}));
     io::WriteHandModelGlb((root_ / "lab" / "bob.glb").string(), hand);
+    io::DracoOptions parts;  // a large model's layout: one mesh of several primitives
+    parts.max_part_vertices = hand.mesh.vertex_count() / 3 + 1;
+    io::WriteHandModelGlb((root_ / "lab" / "parts.glb").string(), hand, parts);
     io::Take take;
     for (int k = 0; k < 3; ++k) {
       take.times.push_back(0.5f * k);
@@ -177,6 +180,10 @@ TEST_F(ServeTest, IndexListsModelsTakesAndPlaybackCopiesAndSaysWhatItSkipped) {
   EXPECT_EQ(by_name["alice"]["url"], "/models/alice.glb");
   EXPECT_EQ(by_name["alice"]["bytes"], fs::file_size(root_ / "alice.glb"));
   EXPECT_EQ(by_name["alice"]["playback"]["url"], "/models/alice.playback.glb");
+  EXPECT_EQ(by_name["alice"]["vertices"], test::MakeTestHand().mesh.vertex_count());
+  // A model in parts: its vertices are all its primitives' (as the reader merges them).
+  ASSERT_TRUE(by_name.count("lab/parts"));
+  EXPECT_EQ(by_name["lab/parts"]["vertices"], io::ReadHandModelGlb((root_ / "lab" / "parts.glb").string()).mesh.vertex_count());
   EXPECT_EQ(by_name["alice-take"]["kind"], "take");
   EXPECT_EQ(by_name["alice-take"]["animation"]["keys"], 3);
   EXPECT_NEAR(by_name["alice-take"]["animation"]["duration_s"].get<double>(), 1.0, 1e-6);
