@@ -73,7 +73,7 @@ TEST(SimplifySkinnedMesh, ClusteringPrePassKeepsTheGuarantees) {
   EXPECT_EQ(direct.sloppy_triangles, 0u);
   ASSERT_GT(clustered.sloppy_triangles, 0u) << "the pre-pass ran";
   EXPECT_LT(clustered.sloppy_triangles, full.triangle_count() / 2);
-  EXPECT_GE(clustered.sloppy_triangles, 10 * 2 * target * 95 / 100);
+  EXPECT_GE(clustered.sloppy_triangles, 4 * 2 * target * 95 / 100);
   std::printf("direct: %zu vertices, error %.3f mm; clustered to %zu triangles first: %zu vertices, error %.3f mm\n",
               d.vertex_count(), direct.error * 1e3, clustered.sloppy_triangles, c.vertex_count(), clustered.error * 1e3);
   EXPECT_NEAR(static_cast<double>(c.vertex_count()), static_cast<double>(target), 0.05 * target);

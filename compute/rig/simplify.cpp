@@ -35,18 +35,18 @@ io::ModelMesh SimplifySkinnedMesh(const io::ModelMesh& full, size_t target_verti
     return full;
   }
 
-  // A very large mesh is first thinned by vertex clustering (meshopt_simplifySloppy: one pass,
-  // little memory), its vertices compacted, then simplified as below: on 10M triangles that is half
-  // the time and a fraction of the memory of meshopt_simplify on the whole (which keeps ~100 bytes
-  // per vertex of the input). Clustering at a tenth of the input's triangles merges vertices a
-  // fraction of a millimetre apart on a hand scan, far below what the playback copy keeps.
+  // A large mesh is first thinned by vertex clustering (meshopt_simplifySloppy: one pass, little
+  // memory) to four times the target, its vertices compacted, then simplified as below: a fraction
+  // of the time and memory of meshopt_simplify on the whole (which keeps ~100 bytes per vertex of
+  // the input). The clusters are a few tenths of a millimetre on a hand scan, a fraction of the
+  // playback copy's edge length, and the collapses that follow choose among the kept vertices.
   std::vector<uint32_t> base_indices;     // what meshopt_simplify starts from (empty: the full mesh's)
   std::vector<float> base_positions;      // its vertices (compacted; empty: the full mesh's)
   std::vector<uint32_t> base_to_full;     // base vertex -> full vertex
   double sloppy_error = 0.0;
   const size_t target_triangles = target_vertices * 2;
-  if (full.triangle_count() > sloppy_above_triangles && full.triangle_count() > 10 * target_triangles) {
-    const size_t keep = std::max(sloppy_above_triangles / 2, 10 * target_triangles);
+  if (full.triangle_count() > sloppy_above_triangles && full.triangle_count() > 4 * target_triangles) {
+    const size_t keep = std::max(sloppy_above_triangles / 2, 4 * target_triangles);
     base_indices.resize(full.indices.size());
     float e = 0.0f;
     const size_t kept = meshopt_simplifySloppy(base_indices.data(), full.indices.data(), full.indices.size(),

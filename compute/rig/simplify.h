@@ -26,9 +26,10 @@ struct SimplifyReport {
 
 // Aims at target_vertices (within a few percent; fewer when the topology allows no more
 // collapses). A target at or above the full count returns the mesh unchanged. A mesh of more than
-// sloppy_above_triangles (and ten times the target's) is first clustered down to half that (or ten
-// times the target's), then simplified. Throws RigError on inconsistent arrays or a target below 4.
-inline constexpr size_t kSloppyAboveTriangles = 4'000'000;
+// sloppy_above_triangles (and four times the target's) is first clustered down to four times the
+// target's (at least half of sloppy_above_triangles), then simplified. Throws RigError on
+// inconsistent arrays or a target below 4.
+inline constexpr size_t kSloppyAboveTriangles = 1'000'000;
 io::ModelMesh SimplifySkinnedMesh(const io::ModelMesh& full, size_t target_vertices, SimplifyReport* report = nullptr,
                                   size_t sloppy_above_triangles = kSloppyAboveTriangles);
 
