@@ -161,15 +161,16 @@ TEST_F(ServeCli, LiveStreamCarriesThePlayersJointTransforms) {
     }
     return worst < 1e-5;
   };
+  // Each key is looked for from the last match on, never before it: the motion returns to poses
+  // it had (a grasp opens again), so a key whose pose the stream lacks (a subscriber under load
+  // may miss some) would otherwise match an earlier, identical one. Matches are in order by
+  // construction; the count says how many keys the stream carried.
   size_t matched = 0, last = 0, first_key = SIZE_MAX;
-  bool ordered = true;
   for (size_t k = 0; k < keys.rotations.size(); ++k) {
-    for (size_t i = 0; i < poses.size(); ++i) {
-      const size_t p = (last + i) % poses.size();  // from the last match on: identical poses recur
+    for (size_t p = last; p < poses.size(); ++p) {
       if (!same_pose(poses[p], k)) continue;
       if (first_key == SIZE_MAX) first_key = k;
       ++matched;
-      ordered &= p >= last;
       last = p;
       break;
     }
@@ -177,8 +178,12 @@ TEST_F(ServeCli, LiveStreamCarriesThePlayersJointTransforms) {
   ASSERT_NE(first_key, SIZE_MAX) << "no key of the take was streamed";
   EXPECT_LT(first_key, keys.rotations.size() / 4) << "the subscriber missed the start of the stream";
   const size_t after = keys.rotations.size() - first_key;
-  EXPECT_GE(matched, after * 95 / 100) << matched << " of " << after << " take keys were streamed";
-  EXPECT_TRUE(ordered);
+  // On an idle machine nearly every key is streamed; under load the fan-out gives a slow
+  // subscriber the newest pose and drops the ones between (LiveStreamFansOutNewestFirstAndEnds),
+  // and 2 busy cores cost this subscriber a third of them. An exact match of 25 joints cannot
+  // happen by chance: a quarter of the keys, in order, shows the same solver on the same frames.
+  std::printf("%zu of %zu take keys were streamed, in order\n", matched, after);
+  EXPECT_GE(matched, std::max<size_t>(30, after / 4)) << matched << " of " << after << " take keys were streamed, in order";
 
   double max_angle_deg = 0;
   for (size_t i = 0; i < poses.size(); ++i) {
