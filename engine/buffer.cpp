@@ -112,7 +112,8 @@ void Buffer::InvalidateForHostReads(VkDeviceSize offset, VkDeviceSize size) cons
 
 StorageBuffer::StorageBuffer(Context& ctx, VkDeviceSize size, HostAccess access) : size_(size), access_(access) {
   const VkBufferUsageFlags usage =
-      VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+      VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT |
+      VK_BUFFER_USAGE_TRANSFER_DST_BIT;
   device_ = Buffer(ctx, size, usage, MemoryKind::Device);
   if (access != HostAccess::None && !device_.mapped()) {
     const MemoryKind kind = access == HostAccess::Write ? MemoryKind::HostUpload : MemoryKind::HostReadback;
@@ -124,6 +125,45 @@ std::span<std::byte> StorageBuffer::host() const {
   if (access_ == HostAccess::None) return {};
   const Buffer& b = host_buffer();
   return {b.mapped(), static_cast<size_t>(size_)};
+}
+
+TexelView::TexelView(Context& ctx, const StorageBuffer& buffer, VkFormat format, uint32_t texel_bytes,
+                     VkDeviceSize offset, VkDeviceSize range)
+    : ctx_(&ctx) {
+  if (range == VK_WHOLE_SIZE) range = buffer.size() - offset;
+  if (texel_bytes == 0 || offset % ctx.info().min_texel_buffer_offset_alignment != 0 || offset + range > buffer.size() ||
+      range % texel_bytes != 0 || range / texel_bytes > ctx.info().max_texel_buffer_elements) {
+    throw VulkanError("texel view of " + std::to_string(range) + " bytes at " + std::to_string(offset) +
+                      " is misaligned or exceeds the device's limits");
+  }
+  VkFormatProperties fp;
+  vkGetPhysicalDeviceFormatProperties(ctx.physical_device(), format, &fp);
+  if (!(fp.bufferFeatures & VK_FORMAT_FEATURE_UNIFORM_TEXEL_BUFFER_BIT)) {
+    throw VulkanError("format " + std::to_string(format) + " is not usable for uniform texel buffers on " +
+                      ctx.info().name);
+  }
+  VkBufferViewCreateInfo vi{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
+  vi.buffer = buffer.handle();
+  vi.format = format;
+  vi.offset = offset;
+  vi.range = range;
+  Check(vkCreateBufferView(ctx.device(), &vi, nullptr, &view_), "vkCreateBufferView");
+}
+
+TexelView::~TexelView() {
+  if (view_) vkDestroyBufferView(ctx_->device(), view_, nullptr);
+}
+
+TexelView::TexelView(TexelView&& other) noexcept
+    : ctx_(other.ctx_), view_(std::exchange(other.view_, VK_NULL_HANDLE)) {}
+
+TexelView& TexelView::operator=(TexelView&& other) noexcept {
+  if (this != &other) {
+    if (view_) vkDestroyBufferView(ctx_->device(), view_, nullptr);
+    ctx_ = other.ctx_;
+    view_ = std::exchange(other.view_, VK_NULL_HANDLE);
+  }
+  return *this;
 }
 
 }  // namespace handrig::engine

@@ -49,7 +49,7 @@ class Buffer {
 
 enum class HostAccess { None, Write, Read, ReadWrite };
 
-// Storage buffer for shaders with an optional host view. Write through host(), then
+// Storage buffer for shaders with an optional host view (also viewable as a uniform texel buffer: TexelView). Write through host(), then
 // Sequence::Upload; after Sequence::Download and the wait, read through host().
 class StorageBuffer {
  public:
@@ -77,6 +77,29 @@ class StorageBuffer {
   Buffer staging_;
   VkDeviceSize size_ = 0;
   HostAccess access_ = HostAccess::None;
+};
+
+// A formatted view of (a range of) a StorageBuffer, bound as a uniform texel buffer
+// (texelFetch on a samplerBuffer): lavapipe fetches a texel's channels as one vector per lane
+// where a storage or uniform load gathers them scalar by scalar. Throws VulkanError when the
+// device cannot use `format` for uniform texel buffers, when the offset is not a multiple of
+// minTexelBufferOffsetAlignment or the view exceeds maxTexelBufferElements.
+class TexelView {
+ public:
+  TexelView() = default;
+  TexelView(Context& ctx, const StorageBuffer& buffer, VkFormat format, uint32_t texel_bytes, VkDeviceSize offset = 0,
+            VkDeviceSize range = VK_WHOLE_SIZE);
+  ~TexelView();
+  TexelView(TexelView&& other) noexcept;
+  TexelView& operator=(TexelView&& other) noexcept;
+  TexelView(const TexelView&) = delete;
+  TexelView& operator=(const TexelView&) = delete;
+
+  VkBufferView handle() const { return view_; }
+
+ private:
+  Context* ctx_ = nullptr;
+  VkBufferView view_ = VK_NULL_HANDLE;
 };
 
 }  // namespace handrig::engine

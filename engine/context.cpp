@@ -112,6 +112,8 @@ DeviceInfo Describe(VkPhysicalDevice pd, uint32_t index) {
   info.subgroup_size = subgroup.subgroupSize;
   info.max_storage_buffer_range = p.limits.maxStorageBufferRange;
   info.min_storage_buffer_offset_alignment = std::max<VkDeviceSize>(1, p.limits.minStorageBufferOffsetAlignment);
+  info.max_texel_buffer_elements = p.limits.maxTexelBufferElements;
+  info.min_texel_buffer_offset_alignment = std::max<VkDeviceSize>(1, p.limits.minTexelBufferOffsetAlignment);
   info.non_coherent_atom_size = std::max<VkDeviceSize>(1, p.limits.nonCoherentAtomSize);
   info.max_allocation_size = maint3.maxMemoryAllocationSize;
   info.max_workgroup_count_x = p.limits.maxComputeWorkGroupCount[0];

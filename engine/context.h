@@ -40,6 +40,8 @@ struct DeviceInfo {
   uint32_t subgroup_size = 0;                 // informative only: code never assumes a size
   VkDeviceSize max_storage_buffer_range = 0;  // largest range one storage binding may cover
   VkDeviceSize min_storage_buffer_offset_alignment = 1;  // binding offsets must be multiples of this
+  uint32_t max_texel_buffer_elements = 0;     // texels one texel-buffer view may cover
+  VkDeviceSize min_texel_buffer_offset_alignment = 1;  // texel view offsets must be multiples of this
   VkDeviceSize non_coherent_atom_size = 1;    // flush/invalidate granularity
   VkDeviceSize max_allocation_size = 0;       // maintenance3 limit on one allocation
   uint32_t max_workgroup_count_x = 0;         // maxComputeWorkGroupCount[0]

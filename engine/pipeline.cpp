@@ -5,16 +5,21 @@
 namespace handrig::engine {
 
 ComputePipeline::ComputePipeline(Context& ctx, const ComputePipelineDesc& desc)
-    : ctx_(ctx), name_(desc.name), storage_buffers_(desc.storage_buffers), push_bytes_(desc.push_constant_bytes) {
+    : ctx_(ctx), name_(desc.name), storage_buffers_(desc.storage_buffers),
+      texel_mask_(desc.texel_mask),
+      push_bytes_(desc.push_constant_bytes) {
   if (desc.spirv.empty()) throw VulkanError("pipeline '" + name_ + "': empty SPIR-V");
   if (push_bytes_ % 4 != 0 || push_bytes_ > 128) {
     throw VulkanError("pipeline '" + name_ + "': push constants must be a multiple of 4 and at most 128 bytes");
+  }
+  if (storage_buffers_ < 32 && (texel_mask_ >> storage_buffers_) != 0) {
+    throw VulkanError("pipeline '" + name_ + "': texel_mask names a binding past storage_buffers");
   }
   VkDevice dev = ctx.device();
   std::vector<VkDescriptorSetLayoutBinding> bindings(storage_buffers_);
   for (uint32_t i = 0; i < storage_buffers_; ++i) {
     bindings[i].binding = i;
-    bindings[i].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+    bindings[i].descriptorType = descriptor_type(i);
     bindings[i].descriptorCount = 1;
     bindings[i].stageFlags = VK_SHADER_STAGE_COMPUTE_BIT;
   }

@@ -34,11 +34,12 @@ Sequence::Sequence(Context& ctx, uint32_t max_dispatches, uint32_t max_timers)
   cai.commandBufferCount = 1;
   Check(vkAllocateCommandBuffers(dev, &cai, &cmd_), "vkAllocateCommandBuffers");
 
-  VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, max_dispatches * 8};
+  const VkDescriptorPoolSize sizes[] = {{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, max_dispatches * 8},
+                                        {VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, max_dispatches * 8}};
   VkDescriptorPoolCreateInfo dpi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
   dpi.maxSets = max_dispatches;
-  dpi.poolSizeCount = 1;
-  dpi.pPoolSizes = &size;
+  dpi.poolSizeCount = 2;
+  dpi.pPoolSizes = sizes;
   Check(vkCreateDescriptorPool(dev, &dpi, nullptr, &descriptors_), "vkCreateDescriptorPool");
 
   if (ctx.info().timestamp_period_ns > 0 && max_timers > 0) {
@@ -105,9 +106,24 @@ void Sequence::Dispatch(const ComputePipeline& pipeline, std::initializer_list<B
     Check(vkAllocateDescriptorSets(ctx_.device(), &ai, &set), "vkAllocateDescriptorSets");
     std::vector<VkDescriptorBufferInfo> infos;
     std::vector<VkWriteDescriptorSet> writes;
+    std::vector<VkBufferView> views;
     infos.reserve(buffers.size());
+    views.reserve(buffers.size());
     uint32_t binding = 0;
     for (const BufferRange& b : buffers) {
+      VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+      w.dstSet = set;
+      w.dstBinding = binding;
+      w.descriptorCount = 1;
+      w.descriptorType = pipeline.descriptor_type(binding++);
+      if (w.descriptorType == VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER) {
+        if (!b.view) throw VulkanError("pipeline '" + pipeline.name() + "': a texel binding without a view");
+        views.push_back(b.view);
+        w.pTexelBufferView = &views.back();
+        writes.push_back(w);
+        continue;
+      }
+      if (b.view) throw VulkanError("pipeline '" + pipeline.name() + "': a texel view for a buffer binding");
       if (b.offset % info.min_storage_buffer_offset_alignment != 0) {
         throw VulkanError("pipeline '" + pipeline.name() + "': binding offset not aligned to the device limit");
       }
@@ -115,11 +131,6 @@ void Sequence::Dispatch(const ComputePipeline& pipeline, std::initializer_list<B
         throw VulkanError("pipeline '" + pipeline.name() + "': binding range exceeds maxStorageBufferRange");
       }
       infos.push_back({b.buffer, b.offset, b.range});
-      VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-      w.dstSet = set;
-      w.dstBinding = binding++;
-      w.descriptorCount = 1;
-      w.descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
       w.pBufferInfo = &infos.back();
       writes.push_back(w);
     }

@@ -15,16 +15,18 @@
 
 namespace handrig::engine {
 
-// A storage-buffer binding: a whole buffer or a range of it (offset aligned to
+// A storage-buffer binding (a whole buffer or a range of it) or a uniform texel buffer (a view) (offset aligned to
 // minStorageBufferOffsetAlignment, range <= maxStorageBufferRange).
 struct BufferRange {
   VkBuffer buffer = VK_NULL_HANDLE;   // the buffer
   VkDeviceSize offset = 0;            // first byte bound
   VkDeviceSize range = VK_WHOLE_SIZE; // bytes bound
+  VkBufferView view = VK_NULL_HANDLE; // for a uniform texel buffer binding: the view (buffer unused)
   BufferRange() = default;
   BufferRange(VkBuffer b, VkDeviceSize o = 0, VkDeviceSize r = VK_WHOLE_SIZE) : buffer(b), offset(o), range(r) {}
   BufferRange(const StorageBuffer& b, VkDeviceSize o = 0, VkDeviceSize r = VK_WHOLE_SIZE)
       : buffer(b.handle()), offset(o), range(r) {}
+  BufferRange(const TexelView& v) : view(v.handle()) {}
 };
 
 struct Timing {
