@@ -8,12 +8,12 @@
 
 void SkinVertex(vec3 p, vec3 n, uvec4 j, vec4 w, out vec3 op, out vec3 on) {
   const uvec4 b = 2u * j;
-  const vec4 q0 = bones[b.x], q1 = bones[b.y], q2 = bones[b.z], q3 = bones[b.w];
+  const vec4 q0 = BONE(b.x), q1 = BONE(b.y), q2 = BONE(b.z), q3 = BONE(b.w);
   // Hemisphere signs relative to the first influence (q and -q are the same rotation).
   const vec4 s = w * vec4(1.0, dot(q1, q0) < 0.0 ? -1.0 : 1.0, dot(q2, q0) < 0.0 ? -1.0 : 1.0,
                           dot(q3, q0) < 0.0 ? -1.0 : 1.0);
   vec4 real = s.x * q0 + s.y * q1 + s.z * q2 + s.w * q3;
-  vec4 dual = s.x * bones[b.x + 1u] + s.y * bones[b.y + 1u] + s.z * bones[b.z + 1u] + s.w * bones[b.w + 1u];
+  vec4 dual = s.x * BONE(b.x + 1u) + s.y * BONE(b.y + 1u) + s.z * BONE(b.z + 1u) + s.w * BONE(b.w + 1u);
   const float len = length(real);
   const float inv = len > 0.0 ? 1.0 / len : 0.0;  // padding vertices: no weights
   real *= inv;

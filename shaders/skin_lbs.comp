@@ -1,29 +1,45 @@
 #version 450
 // Linear blend skinning of positions and normals, 4 influences per vertex, a quad of vertices
-// per lane (skin_quads.glsl). Each bone arrives as rotation quaternion + translation (2 vec4s:
-// on lavapipe the per-lane bone loads dominate, and rebuilding the matrix rows is cheaper than
-// a third load); the rows are blended per vertex and normals go through the blend's cofactor
-// (det(M) M^-T), as the CPU reference (compute/rig/skinning.cpp). No branches on the weights:
-// a zero weight adds nothing.
+// per lane (skin_quads.glsl). Each bone arrives as rotation quaternion + translation (2 texels:
+// the bone fetches are the pass's largest cost on lavapipe, and building the matrix is cheaper
+// than a third); the blended matrix transforms the position and normals go through its
+// cofactor (det(M) M^-T), as the CPU reference (compute/rig/skinning.cpp). No branches on the
+// weights: a zero weight adds nothing.
 #extension GL_GOOGLE_include_directive : require
 #include "skin_quads.glsl"
 
-void Rows(vec4 q, vec4 t, float w, inout vec4 r0, inout vec4 r1, inout vec4 r2) {
-  const float x2 = q.x + q.x, y2 = q.y + q.y, z2 = q.z + q.z;
-  const float xx = q.x * x2, yy = q.y * y2, zz = q.z * z2, xy = q.x * y2, xz = q.x * z2, yz = q.y * z2;
-  const float wx = q.w * x2, wy = q.w * y2, wz = q.w * z2;
-  r0 += w * vec4(1.0 - (yy + zz), xy - wz, xz + wy, t.x);
-  r1 += w * vec4(xy + wz, 1.0 - (xx + zz), yz - wx, t.y);
-  r2 += w * vec4(xz - wy, yz + wx, 1.0 - (xx + yy), t.z);
+// The blend of rotation matrices is linear in each quaternion's products (R(q) = I + 2 * terms in
+// xx, yy, zz, xy, xz, yz, wx, wy, wz), so the products are blended (12 multiply-adds per
+// influence) and the matrix built once per vertex.
+struct Blend {
+  vec3 sq;     // sum w (xx, yy, zz)
+  vec3 cross;  // sum w (xy, xz, yz)
+  vec3 wv;     // sum w (wx, wy, wz)
+  vec3 t;      // sum w t
+};
+
+void Add(vec4 q, vec4 t, float w, inout Blend b) {
+  const vec4 u = w * q;
+  b.sq += u.xyz * q.xyz;
+  b.cross += u.xxy * q.yzz;
+  b.wv += u.w * q.xyz;
+  b.t += w * t.xyz;
 }
 
 void SkinVertex(vec3 p, vec3 n, uvec4 j, vec4 w, out vec3 op, out vec3 on) {
   const uvec4 b = 2u * j;
-  vec4 r0 = vec4(0.0), r1 = vec4(0.0), r2 = vec4(0.0);
-  Rows(bones[b.x], bones[b.x + 1u], w.x, r0, r1, r2);
-  Rows(bones[b.y], bones[b.y + 1u], w.y, r0, r1, r2);
-  Rows(bones[b.z], bones[b.z + 1u], w.z, r0, r1, r2);
-  Rows(bones[b.w], bones[b.w + 1u], w.w, r0, r1, r2);
+  Blend bl = Blend(vec3(0.0), vec3(0.0), vec3(0.0), vec3(0.0));
+  Add(BONE(b.x), BONE(b.x + 1u), w.x, bl);
+  Add(BONE(b.y), BONE(b.y + 1u), w.y, bl);
+  Add(BONE(b.z), BONE(b.z + 1u), w.z, bl);
+  Add(BONE(b.w), BONE(b.w + 1u), w.w, bl);
+  const float s = (w.x + w.y) + (w.z + w.w);
+  const vec3 d = s - 2.0 * (bl.sq.yxx + bl.sq.zzy);  // diagonal
+  const vec3 lo = 2.0 * (bl.cross + vec3(bl.wv.z, -bl.wv.y, bl.wv.x));  // (1,0), (2,0), (2,1)
+  const vec3 hi = 2.0 * (bl.cross - vec3(bl.wv.z, -bl.wv.y, bl.wv.x));  // (0,1), (0,2), (1,2)
+  const vec4 r0 = vec4(d.x, hi.x, hi.y, bl.t.x);
+  const vec4 r1 = vec4(lo.x, d.y, hi.z, bl.t.y);
+  const vec4 r2 = vec4(lo.y, lo.z, d.z, bl.t.z);
   const vec4 p1 = vec4(p, 1.0);
   op = vec3(dot(r0, p1), dot(r1, p1), dot(r2, p1));
   const vec3 c0 = vec3(r0.x, r1.x, r2.x), c1 = vec3(r0.y, r1.y, r2.y), c2 = vec3(r0.z, r1.z, r2.z);

@@ -7,6 +7,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "compute/play/dq_skinning.h"
+#include "compute/play/oct_normal.h"
 #include "compute/play/skin_pass.h"
 #include "compute/rig/rig.h"
 #include "compute/rig/rig_error.h"
@@ -119,6 +120,94 @@ TEST_F(SkinPassTest, BadInputThrows) {
   EXPECT_NO_THROW(pass.Submit(scaled));
   pass.Wait();
   EXPECT_THROW(ParseSkinMethod("blend"), std::invalid_argument);
+}
+
+// The pass's normals travel as octahedral snorm16 pairs: every direction within the stated
+// bound, axis and octant-edge directions included, any length, zero kept as zero.
+TEST(OctNormal, PackedDirectionsStayWithinTheBound) {
+  std::mt19937 rng(11);
+  std::normal_distribution<float> g;
+  std::vector<glm::vec3> dirs;
+  for (int i = 0; i < 200'000; ++i) dirs.emplace_back(g(rng), g(rng), g(rng));
+  for (int a = 0; a < 3; ++a) {
+    for (float s : {1.0f, -1.0f}) {
+      glm::vec3 v(0.0f);
+      v[a] = s;
+      dirs.push_back(v);
+      dirs.push_back(v * 1e-6f);  // length does not matter
+      dirs.push_back(v * 1e6f);
+    }
+  }
+  for (float x : {1.0f, -1.0f}) {
+    for (float y : {1.0f, -1.0f}) {
+      dirs.emplace_back(x, y, 0.0f);  // the fold's edges
+      dirs.emplace_back(x, y, 1e-7f);
+      dirs.emplace_back(x, y, -1e-7f);
+      dirs.emplace_back(x, y, 1.0f);
+      dirs.emplace_back(x, y, -1.0f);
+    }
+  }
+  double worst = 0;
+  for (const glm::vec3& d : dirs) {
+    const glm::vec3 u = glm::normalize(d);
+    const glm::vec3 back = UnpackOctNormal(PackOctNormal(d));
+    ASSERT_NEAR(glm::length(back), 1.0f, 1e-6f);
+    worst = std::max(worst, double(glm::length(back - u)));
+  }
+  EXPECT_LT(worst, kOctNormalMaxError);
+  EXPECT_GT(worst, 1e-6) << "16-bit codes cannot be exact: the test must measure something";
+  EXPECT_EQ(PackOctNormal(glm::vec3(0.0f)), kOctNormalZero);
+  EXPECT_EQ(UnpackOctNormal(kOctNormalZero), glm::vec3(0.0f));
+  EXPECT_EQ(PackOctNormal(glm::vec3(std::nanf(""), 0, 1)), kOctNormalZero);
+}
+
+// Packed inputs on the device (octahedral normals, u8 joints) against the CPU job on the float
+// mesh, both skinnings: a zero normal stays zero, joint 255 of 256 is addressed, and a mesh
+// split into slices (64 quads each here, as a device's texel-view limit splits large meshes:
+// 65536 texels on SwiftShader) equals the CPU in every slice, the last one partial.
+TEST_F(SkinPassTest, PackedEdgeCasesMatchTheCpu) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(-0.1f, 0.1f);
+  const size_t n = 1001;  // not a whole number of quads
+  std::vector<float> p(3 * n), nrm(3 * n), w(4 * n);
+  std::vector<uint16_t> j(4 * n);
+  for (size_t v = 0; v < n; ++v) {
+    float s = 0;
+    for (int i = 0; i < 4; ++i) {
+      w[4 * v + i] = 0.05f + std::fabs(u(rng));
+      s += w[4 * v + i];
+      j[4 * v + i] = static_cast<uint16_t>(v % 7 == 0 ? 255 : (v * 13 + i * 61) % 256);
+    }
+    for (int i = 0; i < 4; ++i) w[4 * v + i] /= s;
+    for (int i = 0; i < 3; ++i) {
+      p[3 * v + i] = u(rng);
+      nrm[3 * v + i] = v % 11 == 0 ? 0.0f : u(rng);
+    }
+  }
+  // Rotations up to 44 degrees apart: a blend far from any rotation would magnify every input
+  // error through the cofactor, the packing's included.
+  std::vector<glm::mat4> m(256);
+  for (size_t k = 0; k < m.size(); ++k) {
+    m[k] = glm::translate(glm::mat4(1.0f), glm::vec3(0.001f * k, -0.02f, 0.01f * std::sin(0.3f * k))) *
+           glm::rotate(glm::mat4(1.0f), 0.003f * k, glm::normalize(glm::vec3(1, 0.1f * k, 0.5f)));
+  }
+  const SkinMesh mesh{p, nrm, j, w, 256};
+  for (SkinMethod method : {SkinMethod::Linear, SkinMethod::DualQuaternion}) {
+    SkinPass pass(ctx(), method, mesh, 64);
+    EXPECT_EQ(pass.slices(), 4u);  // 251 quads
+    std::vector<float> cpu_p(3 * n), cpu_n(3 * n);
+    SkinOnCpu(method, mesh, m, cpu_p, cpu_n, 2);
+    pass.Submit(m);
+    pass.Wait();
+    EXPECT_LT(MaxDiff(pass.positions(), cpu_p), 2e-6) << SkinMethodName(method);
+    EXPECT_LT(MaxDiff(pass.normals(), cpu_n), 1e-4) << SkinMethodName(method);
+    for (size_t v = 0; v < n; v += 11) {
+      EXPECT_EQ(pass.normals()[3 * v], 0.0f) << "a zero normal stays zero";
+      EXPECT_EQ(cpu_n[3 * v], 0.0f);
+    }
+  }
+  std::vector<uint16_t> j257(j.size(), 0);
+  EXPECT_THROW(SkinPass(ctx(), SkinMethod::Linear, SkinMesh{p, nrm, j257, w, 257}), std::invalid_argument);
 }
 
 TEST(DualQuatSkinning, RigidInfluenceEqualsTheMatrix) {

@@ -2,6 +2,7 @@
 add_library(handrig_play STATIC
   dq_skinning.cpp
   skin_pass.cpp
+  oct_normal.cpp
   pose_solver.cpp
   chain_ik.cpp
   model_pose.cpp)

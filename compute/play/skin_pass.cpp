@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "compute/play/oct_normal.h"
 #include "compute/rig/skinning.h"
 #include "shaders/spirv.h"
 
@@ -16,14 +17,30 @@ struct Push {
   uint32_t quads, has_normals;
 };
 constexpr uint32_t kGroupSize = 64;  // local_size_x of both shaders (skin_quads.glsl)
+// Bytes per quad of vertices, per buffer (skin_quads.glsl).
+constexpr uint64_t kPositionQuad = 48, kNormalQuad = 16, kJointQuad = 16, kWeightQuad = 64, kOutQuad = 48;
+constexpr uint32_t kTexel = 16;  // every view is 4 x 32-bit texels
 
 engine::ComputePipelineDesc PipelineDesc(SkinMethod method) {
-  if (method == SkinMethod::Linear) return {"skin_lbs", shaders::skin_lbs_comp(), 7, sizeof(Push), {}};
-  return {"skin_dqs", shaders::skin_dqs_comp(), 7, sizeof(Push), {}};
+  constexpr uint32_t texels = 0x1fu;  // bindings 0-4: uniform texel buffers; 5, 6: storage
+  if (method == SkinMethod::Linear) return {"skin_lbs", shaders::skin_lbs_comp(), 7, sizeof(Push), {}, texels};
+  return {"skin_dqs", shaders::skin_dqs_comp(), 7, sizeof(Push), {}, texels};
 }
 
-// Bytes of a buffer that may be logically empty (Vulkan buffers cannot be).
-uint64_t AtLeast16(uint64_t bytes) { return bytes < 16 ? 16 : bytes; }
+// Quads per slice: the largest power of two within every view and binding limit, so that the
+// slices' offsets are multiples of any alignment the device asks for (checked by the views).
+uint64_t SliceQuads(const engine::DeviceInfo& info, uint32_t max_slice_quads) {
+  const uint64_t texels = info.max_texel_buffer_elements;
+  uint64_t limit = std::min({texels * kTexel / kWeightQuad, texels * kTexel / kPositionQuad,
+                             uint64_t{info.max_storage_buffer_range} / kOutQuad, uint64_t{1} << 24});
+  if (max_slice_quads > 0) limit = std::min<uint64_t>(limit, max_slice_quads);
+  uint64_t q = 1;
+  while (q * 2 <= limit) q *= 2;
+  // Offsets are multiples of 16 * q bytes: at least the alignments (powers of two, by the spec).
+  const uint64_t align = std::max(info.min_texel_buffer_offset_alignment, info.min_storage_buffer_offset_alignment);
+  while (q * kJointQuad < align) q *= 2;
+  return q;
+}
 }  // namespace
 
 SkinMethod ParseSkinMethod(std::string_view text) {
@@ -64,33 +81,44 @@ void SkinOnCpu(SkinMethod method, const SkinMesh& mesh, std::span<const glm::mat
   job.Run(threads);
 }
 
-SkinPass::SkinPass(engine::Context& ctx, SkinMethod method, const SkinMesh& mesh)
-    : ctx_(ctx), method_(method), pipeline_(ctx, PipelineDesc(method)), seq_(ctx, 1, 0) {
+SkinPass::SkinPass(engine::Context& ctx, SkinMethod method, const SkinMesh& mesh, uint32_t max_slice_quads)
+    : ctx_(ctx), method_(method), pipeline_(ctx, PipelineDesc(method)) {
   using namespace engine;
   if (const std::string p = mesh.Problem(); !p.empty()) throw std::invalid_argument("skinning: " + p);
+  if (mesh.joint_count > kMaxJoints) {
+    throw std::invalid_argument("skinning: " + std::to_string(mesh.joint_count) + " joints; the GPU pass takes at most " +
+                                std::to_string(kMaxJoints));
+  }
   count_ = static_cast<uint32_t>(mesh.positions.size() / 3);
   joint_count_ = mesh.joint_count;
   has_normals_ = !mesh.normals.empty();
   const uint64_t n = count_;
-  const uint64_t padded = (n + 3) / 4 * 4;  // the shaders skin whole quads of vertices
-  if (padded * 16 > ctx.info().max_storage_buffer_range) {
-    throw std::invalid_argument("skinning: " + std::to_string(n) + " vertices exceed one storage binding on " +
-                                ctx.info().name);
-  }
-  positions_ = StorageBuffer(ctx, padded * 12, HostAccess::Write);
-  normals_ = StorageBuffer(ctx, AtLeast16(has_normals_ ? padded * 12 : 0), HostAccess::Write);
-  joints_ = StorageBuffer(ctx, padded * 8, HostAccess::Write);
-  weights_ = StorageBuffer(ctx, padded * 16, HostAccess::Write);
-  bones_ = StorageBuffer(ctx, uint64_t{joint_count_} * 32, HostAccess::Write);  // 2 vec4s per joint
-  out_positions_ = StorageBuffer(ctx, padded * 12, HostAccess::Read);
-  out_normals_ = StorageBuffer(ctx, AtLeast16(has_normals_ ? padded * 12 : 0), HostAccess::Read);
+  const uint64_t quads = (n + 3) / 4;  // the shaders skin whole quads of vertices
+  const uint64_t slice = SliceQuads(ctx.info(), max_slice_quads);
+  slices_ = static_cast<uint32_t>((quads + slice - 1) / slice);
+  positions_ = StorageBuffer(ctx, quads * kPositionQuad, HostAccess::Write);
+  normals_ = StorageBuffer(ctx, has_normals_ ? quads * kNormalQuad : kTexel, HostAccess::Write);
+  joints_ = StorageBuffer(ctx, quads * kJointQuad, HostAccess::Write);
+  weights_ = StorageBuffer(ctx, quads * kWeightQuad, HostAccess::Write);
+  bones_ = StorageBuffer(ctx, uint64_t{joint_count_} * 2 * kTexel, HostAccess::Write);
+  out_positions_ = StorageBuffer(ctx, quads * kOutQuad, HostAccess::Read);
+  out_normals_ = StorageBuffer(ctx, has_normals_ ? quads * kOutQuad : kTexel, HostAccess::Read);
   dual_quats_.resize(joint_count_);
 
-  // The rest data, once; padding vertices get zero weights (they skin to the origin).
+  // The rest data, once, packed; padding vertices get zero weights (they skin to the origin).
   for (StorageBuffer* b : {&positions_, &normals_, &joints_, &weights_}) std::memset(b->host().data(), 0, b->size());
   std::memcpy(positions_.host().data(), mesh.positions.data(), n * 12);
-  if (has_normals_) std::memcpy(normals_.host().data(), mesh.normals.data(), n * 12);
-  std::memcpy(joints_.host().data(), mesh.joints.data(), n * 8);
+  if (has_normals_) {
+    uint32_t* packed = normals_.host_as<uint32_t>().data();
+    for (size_t v = 0; v < n; ++v) {
+      packed[v] = PackOctNormal({mesh.normals[3 * v], mesh.normals[3 * v + 1], mesh.normals[3 * v + 2]});
+    }
+  }
+  uint32_t* joints = joints_.host_as<uint32_t>().data();
+  for (size_t v = 0; v < n; ++v) {
+    const uint16_t* j = &mesh.joints[4 * v];  // < joint_count <= 256 (Problem, above)
+    joints[v] = uint32_t{j[0]} | uint32_t{j[1]} << 8 | uint32_t{j[2]} << 16 | uint32_t{j[3]} << 24;
+  }
   std::memcpy(weights_.host().data(), mesh.weights.data(), n * 16);
   std::memset(bones_.host().data(), 0, bones_.size());
   {
@@ -100,15 +128,36 @@ SkinPass::SkinPass(engine::Context& ctx, SkinMethod method, const SkinMesh& mesh
     upload.Run();
   }
 
-  // The per-sample recording: bones in, skin, results out.
-  seq_.Begin();
-  seq_.Upload(bones_);
-  const Push push{static_cast<uint32_t>(padded / 4), has_normals_ ? 1u : 0u};
-  seq_.Dispatch(pipeline_, {positions_, normals_, joints_, weights_, bones_, out_positions_, out_normals_}, push,
-                GroupCount(padded / 4, kGroupSize, ctx.info().max_workgroup_count_x));
-  seq_.Download(out_positions_);
-  if (has_normals_) seq_.Download(out_normals_);
-  seq_.End();
+  // The per-sample recording: bones in, skin (one dispatch per slice), results out.
+  bone_view_ = TexelView(ctx, bones_, VK_FORMAT_R32G32B32A32_SFLOAT, kTexel);
+  views_.reserve(size_t{slices_} * 4);
+  seq_ = std::make_unique<Sequence>(ctx, slices_, 1);
+  seq_->Begin();
+  seq_->Upload(bones_);
+  seq_->BeginTimer("skin");
+  for (uint64_t first = 0; first < quads; first += slice) {
+    const uint64_t q = std::min(slice, quads - first);
+    views_.emplace_back(ctx, positions_, VK_FORMAT_R32G32B32A32_SFLOAT, kTexel, first * kPositionQuad, q * kPositionQuad);
+    if (has_normals_) {
+      views_.emplace_back(ctx, normals_, VK_FORMAT_R32G32B32A32_UINT, kTexel, first * kNormalQuad, q * kNormalQuad);
+    } else {
+      views_.emplace_back(ctx, normals_, VK_FORMAT_R32G32B32A32_UINT, kTexel);
+    }
+    views_.emplace_back(ctx, joints_, VK_FORMAT_R32G32B32A32_UINT, kTexel, first * kJointQuad, q * kJointQuad);
+    views_.emplace_back(ctx, weights_, VK_FORMAT_R32G32B32A32_SFLOAT, kTexel, first * kWeightQuad, q * kWeightQuad);
+    const size_t v = views_.size() - 4;
+    const BufferRange out_n = has_normals_ ? BufferRange(out_normals_, first * kOutQuad, q * kOutQuad)
+                                           : BufferRange(out_normals_);
+    const Push push{static_cast<uint32_t>(q), has_normals_ ? 1u : 0u};
+    seq_->Dispatch(pipeline_,
+                   {views_[v], views_[v + 1], views_[v + 2], views_[v + 3], bone_view_,
+                    BufferRange(out_positions_, first * kOutQuad, q * kOutQuad), out_n},
+                   push, GroupCount(q, kGroupSize, ctx.info().max_workgroup_count_x));
+  }
+  seq_->EndTimer();
+  seq_->Download(out_positions_);
+  if (has_normals_) seq_->Download(out_normals_);
+  seq_->End();
 }
 
 void SkinPass::Submit(std::span<const glm::mat4> m) {
@@ -127,7 +176,7 @@ void SkinPass::Submit(std::span<const glm::mat4> m) {
                                   " is not a rotation + translation (scale, shear or mirror)");
     }
   }
-  seq_.Wait();  // the device must be done with the bone buffer before the host rewrites it
+  seq_->Wait();  // the device must be done with the bone buffer before the host rewrites it
   float* bones = bones_.host_as<float>().data();
   if (method_ == SkinMethod::Linear) {
     DualQuatsFromMatrices(m, dual_quats_);  // the real parts are the rotations
@@ -141,7 +190,7 @@ void SkinPass::Submit(std::span<const glm::mat4> m) {
     std::memcpy(bones, dual_quats_.data(), dual_quats_.size() * sizeof(DualQuat));
   }
   bones_.host_buffer().FlushHostWrites();
-  seq_.Submit();
+  seq_->Submit();
 }
 
 std::span<const float> SkinPass::positions() const {

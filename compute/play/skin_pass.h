@@ -1,10 +1,15 @@
 // GPU skinning for playback: LBS or DQS of the whole mesh per sample, from a command buffer
 // recorded once. The mesh lives on the device in persistent buffers (device-local + staging on
-// a discrete GPU, mapped on unified memory: engine::StorageBuffer); per sample only the bone
-// data (25 x 32 bytes: rotation quaternion + translation) is written and the recording re-submitted. Nothing is allocated per sample.
+// a discrete GPU, mapped on unified memory: engine::StorageBuffer), read through uniform texel
+// views, packed to 36 bytes a vertex (positions 3 floats, normal 2 x snorm16 octahedral:
+// oct_normal.h, joints 4 x u8, weights 4 floats); per sample only the bone data (joints x 32
+// bytes: rotation quaternion + translation) is written and the recording re-submitted. Nothing
+// is allocated per sample. Meshes larger than one texel view (maxTexelBufferElements, 65536 on
+// SwiftShader) are skinned in slices, one dispatch each, in the same recording.
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <string_view>
 #include <vector>
@@ -40,22 +45,30 @@ void SkinOnCpu(SkinMethod method, const SkinMesh& mesh, std::span<const glm::mat
 
 class SkinPass {
  public:
-  // Throws std::invalid_argument for a bad mesh, engine::VulkanError for device failures.
-  SkinPass(engine::Context& ctx, SkinMethod method, const SkinMesh& mesh);
+  static constexpr uint32_t kMaxJoints = 256;  // joint indices travel as u8
+  // Throws std::invalid_argument for a bad mesh or more than kMaxJoints joints,
+  // engine::VulkanError for device failures.
+  // max_slice_quads: quads per dispatch at most (0: as the device's limits allow; tests use a
+  // small one to cover slicing on any device).
+  SkinPass(engine::Context& ctx, SkinMethod method, const SkinMesh& mesh, uint32_t max_slice_quads = 0);
 
   // Writes the bone data for `skin_matrices` (joint_count rigid matrices, posed world x inverse
   // bind) and submits the recording; waits for the previous submission first. Throws
   // std::invalid_argument for a matrix that is not a rotation + translation.
   void Submit(std::span<const glm::mat4> skin_matrices);
   // True once the last submission's fence signalled (non-blocking); outputs readable then.
-  bool Poll() { return seq_.Poll(); }
-  void Wait() { seq_.Wait(); }
-  bool pending() const { return seq_.pending(); }
+  bool Poll() { return seq_->Poll(); }
+  void Wait() { seq_->Wait(); }
+  bool pending() const { return seq_->pending(); }
 
   // The skinned vertices (host view) after Wait/Poll.
   std::span<const float> positions() const;
   std::span<const float> normals() const;  // empty when the mesh has none
   uint32_t vertex_count() const { return count_; }
+  // Device time of the last submission's dispatches (ms, from timestamps); NaN when the queue
+  // has no timestamps.
+  double device_ms() const { return seq_->TimerMs("skin"); }
+  uint32_t slices() const { return slices_; }
   SkinMethod method() const { return method_; }
 
  private:
@@ -64,10 +77,13 @@ class SkinPass {
   uint32_t count_ = 0;
   uint32_t joint_count_ = 0;
   bool has_normals_ = false;
+  uint32_t slices_ = 0;
   engine::ComputePipeline pipeline_;
   engine::StorageBuffer positions_, normals_, joints_, weights_, bones_, out_positions_, out_normals_;
+  engine::TexelView bone_view_;
+  std::vector<engine::TexelView> views_;  // per slice: positions, normals, joints, weights
   std::vector<DualQuat> dual_quats_;  // scratch, sized once
-  engine::Sequence seq_;
+  std::unique_ptr<engine::Sequence> seq_;  // sized for the slices
 };
 
 }  // namespace handrig
