@@ -3,7 +3,11 @@
 //   bench_skin [VERTICES...] [--frames N] [--threads N] [--rates HZ...] [--seconds S] [--positions-only]
 // Defaults: 100000 and 1000000 vertices (4 influences, 25 bones), 200 frames, 2 threads, inputs
 // at 240 and 960 samples per second for 1 s each. Prints Markdown tables:
-// - per frame: median / p99 of the GPU pass and of the CPU loop, and their ratio;
+// - per frame: median / p99 of the GPU pass and of the CPU loop, their ratios, the GPU's p99 over
+//   its median, and the largest GPU - CPU difference of the frame (positions m / normals);
+// - where a GPU frame goes (medians): Submit's host part (bone data + vkQueueSubmit), the wait
+//   for the fence, the dispatches' device time (timestamps), and an empty submission's round
+//   trip on the same queue (the fixed cost of a submission and its fence);
 // - paced input: latency from a sample's arrival to its skinned vertices (median / p99), the
 //   samples skipped (newest wins), and the highest rate sustainable without skips (1 / p99).
 #include <algorithm>
@@ -20,6 +24,7 @@
 
 #include "compute/play/skin_pass.h"
 #include "engine/context.h"
+#include "engine/sequence.h"
 
 using namespace handrig;
 using Clock = std::chrono::steady_clock;
@@ -126,14 +131,30 @@ int main(int argc, char** argv) {
   engine::Context ctx;
   std::printf("device: %s; CPU loop: %u threads; %d frames; 4 influences, 25 bones\n\n", ctx.info().name.c_str(),
               threads, frames);
-  std::printf("| vertices | skinning | GPU median ms | GPU p99 ms | CPU median ms | CPU p99 ms | GPU/CPU (median) | GPU/CPU (p99) | GPU/CPU (best) |\n");
-  std::printf("|---:|---|---:|---:|---:|---:|---:|---:|---:|\n");
+  std::printf("| vertices | skinning | GPU median ms | GPU p99 ms | CPU median ms | CPU p99 ms | GPU/CPU (median) | GPU/CPU (p99) | GPU/CPU (best) | GPU p99 / median | max GPU-CPU (m / normal) |\n");
+  std::printf("|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   struct Row {
     size_t n;
     SkinMethod method;
     std::vector<Paced> gpu, cpu;
     double gpu_p99 = 0, cpu_p99 = 0;
+    double submit_ms = 0, wait_ms = 0, device_ms = 0, total_ms = 0;
+    uint32_t slices = 0;
   };
+  // An empty submission's round trip: what every frame pays before any skinning.
+  std::vector<double> empty_ms;
+  {
+    engine::Sequence empty(ctx, 1, 0);
+    empty.Begin();
+    empty.Barrier();
+    empty.End();
+    for (int k = 0; k < frames; ++k) {
+      const auto a = Clock::now();
+      empty.Submit();
+      empty.Wait();
+      empty_ms.push_back(Ms(a, Clock::now()));
+    }
+  }
   std::vector<Row> rows;
   std::vector<glm::mat4> m(25);
   for (size_t n : sizes) {
@@ -156,21 +177,39 @@ int main(int argc, char** argv) {
         gpu(w);
         cpu(w);
       }
-      std::vector<double> tg, tc;
+      // The same frame on both sides: the largest difference (the tests bound it on a rigged hand).
+      double diff_p = 0, diff_n = 0;
+      {
+        gpu(7);
+        cpu(7);
+        for (size_t i = 0; i < op.size(); ++i) diff_p = std::max(diff_p, double(std::fabs(pass.positions()[i] - op[i])));
+        for (size_t i = 0; i < on.size() && !positions_only; ++i) {
+          diff_n = std::max(diff_n, double(std::fabs(pass.normals()[i] - on[i])));
+        }
+      }
+      std::vector<double> tg, tc, ts, tw, td;
       for (int k = 0; k < frames; ++k) {
         auto a = Clock::now();
-        gpu(k);
+        Pose(k, m);
+        pass.Submit(m);
+        auto s = Clock::now();
+        pass.Wait();
         auto b = Clock::now();
         cpu(k);
         auto c = Clock::now();
         tg.push_back(Ms(a, b));
         tc.push_back(Ms(b, c));
+        ts.push_back(Ms(a, s));
+        tw.push_back(Ms(s, b));
+        td.push_back(pass.device_ms());
       }
-      Row row{n, method, {}, {}, Pct(tg, 0.99), Pct(tc, 0.99)};
+      Row row{n, method, {}, {}, Pct(tg, 0.99), Pct(tc, 0.99), Pct(ts, 0.5), Pct(tw, 0.5), Pct(td, 0.5), Pct(tg, 0.5),
+              pass.slices()};
       // best = fastest frame of each: what the device can do when the machine is not shared.
-      std::printf("| %zu | %s | %.3f | %.3f | %.3f | %.3f | %.2f | %.2f | %.2f (%.3f / %.3f) |\n", n, SkinMethodName(method),
-                  Pct(tg, 0.5), Pct(tg, 0.99), Pct(tc, 0.5), Pct(tc, 0.99), Pct(tg, 0.5) / Pct(tc, 0.5),
-                  Pct(tg, 0.99) / Pct(tc, 0.99), Pct(tg, 0.0) / Pct(tc, 0.0), Pct(tg, 0.0), Pct(tc, 0.0));
+      std::printf("| %zu | %s | %.3f | %.3f | %.3f | %.3f | %.2f | %.2f | %.2f (%.3f / %.3f) | %.2f | %.1e / %.1e |\n", n,
+                  SkinMethodName(method), Pct(tg, 0.5), Pct(tg, 0.99), Pct(tc, 0.5), Pct(tc, 0.99),
+                  Pct(tg, 0.5) / Pct(tc, 0.5), Pct(tg, 0.99) / Pct(tc, 0.99), Pct(tg, 0.0) / Pct(tc, 0.0), Pct(tg, 0.0),
+                  Pct(tc, 0.0), Pct(tg, 0.99) / Pct(tg, 0.5), diff_p, diff_n);
       std::fflush(stdout);
       for (double rate : rates) {
         row.gpu.push_back(RunPaced(rate, seconds, gpu));
@@ -178,6 +217,12 @@ int main(int argc, char** argv) {
       }
       rows.push_back(std::move(row));
     }
+  }
+  std::printf("\nWhere a GPU frame goes (medians, ms; empty submission round trip %.3f)\n\n", Pct(empty_ms, 0.5));
+  std::printf("| vertices | skinning | frame | Submit (host) | wait for the fence | device (timestamps) | slices |\n|---:|---|---:|---:|---:|---:|---:|\n");
+  for (const Row& r : rows) {
+    std::printf("| %zu | %s | %.3f | %.3f | %.3f | %.3f | %u |\n", r.n, SkinMethodName(r.method), r.total_ms, r.submit_ms,
+                r.wait_ms, r.device_ms, r.slices);
   }
   std::printf("\nPaced input (newest sample wins): latency from arrival to skinned vertices\n\n");
   std::printf("| vertices | skinning | rate Hz | GPU median ms | GPU p99 ms | GPU skipped | CPU median ms | CPU p99 ms | CPU skipped |\n");
