@@ -226,7 +226,8 @@ void Sequence::Wait(uint64_t timeout_ns) {
   for (const Buffer* b : to_invalidate_) b->InvalidateForHostReads();
   timings_.clear();
   if (queries_ && queries_used_ >= 2) {
-    std::vector<uint64_t> ticks(queries_used_);
+    ticks_.resize(queries_used_);  // reused: a re-submitted recording allocates nothing per wait
+    std::vector<uint64_t>& ticks = ticks_;
     Check(vkGetQueryPoolResults(ctx_.device(), queries_, 0, queries_used_, ticks.size() * sizeof(uint64_t),
                                 ticks.data(), sizeof(uint64_t), VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT),
           "vkGetQueryPoolResults");

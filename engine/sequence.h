@@ -92,6 +92,7 @@ class Sequence {
   uint32_t queries_used_ = 0;
   std::vector<std::string> timer_names_;
   std::vector<Timing> timings_;
+  std::vector<uint64_t> ticks_;  // timestamp read-back
   std::vector<const Buffer*> to_invalidate_;
   bool recording_ = false;
   bool pending_ = false;

@@ -131,5 +131,32 @@ TEST_F(VulkanTest, MismatchedBindingsAreRejected) {
   seq.End();
 }
 
+// Texel views: ranges outside the buffer, misaligned or past maxTexelBufferElements are refused
+// with a VulkanError, and a view where the pipeline expects a buffer (or the reverse) too.
+TEST_F(VulkanTest, TexelViewsCheckTheirRangeAndBinding) {
+  const DeviceInfo& info = ctx().info();
+  ASSERT_GT(info.max_texel_buffer_elements, 0u);
+  StorageBuffer a(ctx(), 4096, HostAccess::None);
+  EXPECT_NO_THROW(TexelView(ctx(), a, VK_FORMAT_R32G32B32A32_SFLOAT, 16));
+  EXPECT_NO_THROW(TexelView(ctx(), a, VK_FORMAT_R32G32B32A32_UINT, 16, 0, 1024));
+  EXPECT_THROW(TexelView(ctx(), a, VK_FORMAT_R32G32B32A32_SFLOAT, 16, 4096 - 512, 1024), VulkanError);  // past the end
+  EXPECT_THROW(TexelView(ctx(), a, VK_FORMAT_R32G32B32A32_SFLOAT, 16, 0, 1000), VulkanError);  // not whole texels
+  if (info.min_texel_buffer_offset_alignment > 1) {
+    EXPECT_THROW(TexelView(ctx(), a, VK_FORMAT_R32G32B32A32_SFLOAT, 16, info.min_texel_buffer_offset_alignment / 2, 16),
+                 VulkanError);
+  }
+  if (uint64_t{info.max_texel_buffer_elements} * 16 < (uint64_t{1} << 30)) {
+    StorageBuffer big(ctx(), (uint64_t{info.max_texel_buffer_elements} + 1) * 16, HostAccess::None);
+    EXPECT_THROW(TexelView(ctx(), big, VK_FORMAT_R32G32B32A32_SFLOAT, 16), VulkanError);
+  }
+  ComputePipeline pipeline(ctx(), {"scale", shaders::scale_comp(), 2, 8, {64}});
+  const TexelView view(ctx(), a, VK_FORMAT_R32G32B32A32_SFLOAT, 16);
+  Sequence seq(ctx());
+  seq.Begin();
+  uint64_t push = 0;
+  EXPECT_THROW(seq.Dispatch(pipeline, {view, a}, push, 1), VulkanError);  // binding 0 is a storage buffer
+  seq.End();
+}
+
 }  // namespace
 }  // namespace handrig
