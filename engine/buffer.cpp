@@ -110,12 +110,13 @@ void Buffer::InvalidateForHostReads(VkDeviceSize offset, VkDeviceSize size) cons
   Check(vkInvalidateMappedMemoryRanges(ctx_->device(), 1, &r), "vkInvalidateMappedMemoryRanges");
 }
 
-StorageBuffer::StorageBuffer(Context& ctx, VkDeviceSize size, HostAccess access) : size_(size), access_(access) {
+StorageBuffer::StorageBuffer(Context& ctx, VkDeviceSize size, HostAccess access, bool force_staging)
+    : size_(size), access_(access) {
   const VkBufferUsageFlags usage =
       VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT |
       VK_BUFFER_USAGE_TRANSFER_DST_BIT;
   device_ = Buffer(ctx, size, usage, MemoryKind::Device);
-  if (access != HostAccess::None && !device_.mapped()) {
+  if (access != HostAccess::None && (!device_.mapped() || force_staging)) {
     const MemoryKind kind = access == HostAccess::Write ? MemoryKind::HostUpload : MemoryKind::HostReadback;
     staging_ = Buffer(ctx, size, VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, kind);
   }

@@ -54,7 +54,9 @@ enum class HostAccess { None, Write, Read, ReadWrite };
 class StorageBuffer {
  public:
   StorageBuffer() = default;
-  StorageBuffer(Context& ctx, VkDeviceSize size, HostAccess access);
+  // force_staging: a staging buffer even where the device memory is host-visible (tests the
+  // discrete-GPU path on unified memory).
+  StorageBuffer(Context& ctx, VkDeviceSize size, HostAccess access, bool force_staging = false);
 
   VkBuffer handle() const { return device_.handle(); }
   VkDeviceSize size() const { return size_; }

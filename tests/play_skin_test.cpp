@@ -60,28 +60,33 @@ TEST_F(SkinPassTest, GpuMatchesCpuForLbsAndDqs) {
   const size_t n = hand.model.mesh.vertex_count();
   ASSERT_GT(n, 5000u);
   std::vector<float> lbs_p(3 * n), lbs_n(3 * n);
-  for (SkinMethod method : {SkinMethod::Linear, SkinMethod::DualQuaternion}) {
-    SkinPass pass(ctx(), method, mesh);
-    ASSERT_EQ(pass.vertex_count(), n);
-    // Several poses through the one recording: each result must be that pose's, not a stale one.
-    for (double amount : {1.0, 0.3, 0.0, 0.8}) {
-      const auto m = PoseMatrices(hand.skeleton, amount);
-      std::vector<float> cpu_p(3 * n), cpu_n(3 * n);
-      SkinOnCpu(method, mesh, m, cpu_p, cpu_n, 2);
-      pass.Submit(m);
-      pass.Wait();
-      EXPECT_LT(MaxDiff(pass.positions(), cpu_p), 2e-6) << SkinMethodName(method) << " " << amount;  // metres
-      EXPECT_LT(MaxDiff(pass.normals(), cpu_n), 1e-4) << SkinMethodName(method) << " " << amount;
-      const double moved = MaxDiff(cpu_p, hand.model.mesh.positions);
-      if (amount > 0) {
-        EXPECT_GT(moved, 0.01) << "the pose must move the mesh";
-      } else {
-        EXPECT_LT(moved, 1e-6) << "the rest pose leaves the mesh alone";
-      }
-      if (amount == 1.0 && method == SkinMethod::Linear) {
-        lbs_p = cpu_p;
-      } else if (amount == 1.0) {
-        EXPECT_GT(MaxDiff(cpu_p, lbs_p), 1e-4) << "DQS and LBS must differ where joints bend";
+  // Unified memory as mapped here, and through staging copies as on a discrete GPU (the copies'
+  // barriers under synchronization validation, across re-submissions).
+  for (const bool staged : {false, true}) {
+    for (SkinMethod method : {SkinMethod::Linear, SkinMethod::DualQuaternion}) {
+      SCOPED_TRACE(staged ? "staged" : "mapped");
+      SkinPass pass(ctx(), method, mesh, {.force_staging = staged});
+      ASSERT_EQ(pass.vertex_count(), n);
+      // Several poses through the one recording: each result must be that pose's, not a stale one.
+      for (double amount : {1.0, 0.3, 0.0, 0.8}) {
+        const auto m = PoseMatrices(hand.skeleton, amount);
+        std::vector<float> cpu_p(3 * n), cpu_n(3 * n);
+        SkinOnCpu(method, mesh, m, cpu_p, cpu_n, 2);
+        pass.Submit(m);
+        pass.Wait();
+        EXPECT_LT(MaxDiff(pass.positions(), cpu_p), 2e-6) << SkinMethodName(method) << " " << amount;  // metres
+        EXPECT_LT(MaxDiff(pass.normals(), cpu_n), 1e-4) << SkinMethodName(method) << " " << amount;
+        const double moved = MaxDiff(cpu_p, hand.model.mesh.positions);
+        if (amount > 0) {
+          EXPECT_GT(moved, 0.01) << "the pose must move the mesh";
+        } else {
+          EXPECT_LT(moved, 1e-6) << "the rest pose leaves the mesh alone";
+        }
+        if (amount == 1.0 && method == SkinMethod::Linear) {
+          lbs_p = cpu_p;
+        } else if (amount == 1.0) {
+          EXPECT_GT(MaxDiff(cpu_p, lbs_p), 1e-4) << "DQS and LBS must differ where joints bend";
+        }
       }
     }
   }
@@ -193,7 +198,7 @@ TEST_F(SkinPassTest, PackedEdgeCasesMatchTheCpu) {
   }
   const SkinMesh mesh{p, nrm, j, w, 256};
   for (SkinMethod method : {SkinMethod::Linear, SkinMethod::DualQuaternion}) {
-    SkinPass pass(ctx(), method, mesh, 64);
+    SkinPass pass(ctx(), method, mesh, {.max_slice_quads = 64, .force_staging = method == SkinMethod::DualQuaternion});
     EXPECT_EQ(pass.slices(), 4u);  // 251 quads
     std::vector<float> cpu_p(3 * n), cpu_n(3 * n);
     SkinOnCpu(method, mesh, m, cpu_p, cpu_n, 2);

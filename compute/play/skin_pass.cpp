@@ -81,7 +81,7 @@ void SkinOnCpu(SkinMethod method, const SkinMesh& mesh, std::span<const glm::mat
   job.Run(threads);
 }
 
-SkinPass::SkinPass(engine::Context& ctx, SkinMethod method, const SkinMesh& mesh, uint32_t max_slice_quads)
+SkinPass::SkinPass(engine::Context& ctx, SkinMethod method, const SkinMesh& mesh, const SkinPassOptions& options)
     : ctx_(ctx), method_(method), pipeline_(ctx, PipelineDesc(method)) {
   using namespace engine;
   if (const std::string p = mesh.Problem(); !p.empty()) throw std::invalid_argument("skinning: " + p);
@@ -94,15 +94,16 @@ SkinPass::SkinPass(engine::Context& ctx, SkinMethod method, const SkinMesh& mesh
   has_normals_ = !mesh.normals.empty();
   const uint64_t n = count_;
   const uint64_t quads = (n + 3) / 4;  // the shaders skin whole quads of vertices
-  const uint64_t slice = SliceQuads(ctx.info(), max_slice_quads);
+  const uint64_t slice = SliceQuads(ctx.info(), options.max_slice_quads);
   slices_ = static_cast<uint32_t>((quads + slice - 1) / slice);
-  positions_ = StorageBuffer(ctx, quads * kPositionQuad, HostAccess::Write);
-  normals_ = StorageBuffer(ctx, has_normals_ ? quads * kNormalQuad : kTexel, HostAccess::Write);
-  joints_ = StorageBuffer(ctx, quads * kJointQuad, HostAccess::Write);
-  weights_ = StorageBuffer(ctx, quads * kWeightQuad, HostAccess::Write);
-  bones_ = StorageBuffer(ctx, uint64_t{joint_count_} * 2 * kTexel, HostAccess::Write);
-  out_positions_ = StorageBuffer(ctx, quads * kOutQuad, HostAccess::Read);
-  out_normals_ = StorageBuffer(ctx, has_normals_ ? quads * kOutQuad : kTexel, HostAccess::Read);
+  const bool staged = options.force_staging;
+  positions_ = StorageBuffer(ctx, quads * kPositionQuad, HostAccess::Write, staged);
+  normals_ = StorageBuffer(ctx, has_normals_ ? quads * kNormalQuad : kTexel, HostAccess::Write, staged);
+  joints_ = StorageBuffer(ctx, quads * kJointQuad, HostAccess::Write, staged);
+  weights_ = StorageBuffer(ctx, quads * kWeightQuad, HostAccess::Write, staged);
+  bones_ = StorageBuffer(ctx, uint64_t{joint_count_} * 2 * kTexel, HostAccess::Write, staged);
+  out_positions_ = StorageBuffer(ctx, quads * kOutQuad, HostAccess::Read, staged);
+  out_normals_ = StorageBuffer(ctx, has_normals_ ? quads * kOutQuad : kTexel, HostAccess::Read, staged);
   dual_quats_.resize(joint_count_);
 
   // The rest data, once, packed; padding vertices get zero weights (they skin to the origin).

@@ -43,14 +43,18 @@ struct SkinMesh {
 void SkinOnCpu(SkinMethod method, const SkinMesh& mesh, std::span<const glm::mat4> skin_matrices,
                std::span<float> out_positions, std::span<float> out_normals, unsigned threads = 0);
 
+// For tests: the paths other devices take, on any device.
+struct SkinPassOptions {
+  uint32_t max_slice_quads = 0;  // quads per dispatch at most (0: as the device's limits allow)
+  bool force_staging = false;    // staging copies in and out, as on a discrete GPU
+};
+
 class SkinPass {
  public:
   static constexpr uint32_t kMaxJoints = 256;  // joint indices travel as u8
   // Throws std::invalid_argument for a bad mesh or more than kMaxJoints joints,
   // engine::VulkanError for device failures.
-  // max_slice_quads: quads per dispatch at most (0: as the device's limits allow; tests use a
-  // small one to cover slicing on any device).
-  SkinPass(engine::Context& ctx, SkinMethod method, const SkinMesh& mesh, uint32_t max_slice_quads = 0);
+  SkinPass(engine::Context& ctx, SkinMethod method, const SkinMesh& mesh, const SkinPassOptions& options = {});
 
   // Writes the bone data for `skin_matrices` (joint_count rigid matrices, posed world x inverse
   // bind) and submits the recording; waits for the previous submission first. Throws
