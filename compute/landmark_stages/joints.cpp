@@ -11,6 +11,10 @@
 
 namespace handrig::stages {
 
+namespace {
+constexpr double kWholeSectionMm = 10.0;  // distance from a scan's end to its first section not cut obliquely
+}  // namespace
+
 bool JointsJob::Validate() const {
   const size_t n = framed.size() / 3;
   if (framed.size() % 3 != 0 || n == 0 || indices.size() % 3 != 0 || !fingers || !axial || !strategy || !output) return false;
@@ -93,7 +97,16 @@ void JointsJob::Run() const {
   dvec3& wrist = out.wrist;
   out.tips = tips;
   out.wrist_from_proportions = false;
-  wrist = WristCentre(framed, *axial, knee_z);
+  // The wrist's centre is that of the hand's section there. Within a few mm of the scan's end
+  // the section is cut obliquely (the cut is not square to the hand's axis) and lacks part of its
+  // ring, which shifts its centre by up to 8 mm: the centre then comes from the first whole
+  // section, 10 mm distal of the end, the wrist staying at its own z.
+  auto wrist_at = [&](double z) {
+    dvec3 c = WristCentre(framed, *axial, std::max(z, proximal_z + kWholeSectionMm));
+    c.z = z;
+    return c;
+  };
+  wrist = wrist_at(knee_z);
   for (int f = 0; f < 5; ++f) {
     FingerProfile& fp = (*fingers)[f];
     const ProfileAxis& ax = fp.axis;
@@ -314,7 +327,7 @@ void JointsJob::Run() const {
       std::snprintf(buf, sizeof(buf), "the wrist was placed by the hand's proportions: the narrowing of the scan "
                     "(%.0f mm away) is not where a wrist would be", std::abs(anatomical.z - knee_z));
       note(buf);
-      wrist = WristCentre(framed, *axial, anatomical.z);
+      wrist = wrist_at(anatomical.z);
       out.wrist_from_proportions = true;
     }
   }
