@@ -177,9 +177,11 @@ io::HandModel MakeModel(size_t target) {
 // cell, and the multisets must agree (vertices sharing a cell share a decoded position). An
 // original whose cell holds no decoded vertex (rounding at a half step) takes the nearest
 // decoded vertex of the 27 neighbouring cells. Returns -1 when the decoded set does not fit.
+// A model in parts repeats its seam vertices in each part: the decoded set may be larger, and
+// every original still takes one decoded vertex of its cell.
 double MaxPositionError(const std::vector<float>& original, const std::vector<float>& decoded, int bits) {
-  const size_t n = original.size() / 3;
-  if (decoded.size() != original.size() || n == 0) return -1;
+  const size_t n = original.size() / 3, m = decoded.size() / 3;
+  if (m < n || n == 0) return -1;
   double lo[3], range = 0;
   for (int c = 0; c < 3; ++c) {
     float mn = original[c], mx = original[c];
@@ -196,8 +198,8 @@ double MaxPositionError(const std::vector<float>& original, const std::vector<fl
   };
   auto key = [](const int64_t* q) { return (uint64_t(q[0]) << 42) ^ (uint64_t(q[1]) << 21) ^ uint64_t(q[2]); };
   std::unordered_map<uint64_t, std::pair<uint32_t, uint32_t>> bins;  // cell -> (a decoded vertex, how many)
-  bins.reserve(n);
-  for (uint32_t v = 0; v < n; ++v) {
+  bins.reserve(m);
+  for (uint32_t v = 0; v < m; ++v) {
     int64_t q[3];
     cell(&decoded[v * 3], q);
     for (int c = 0; c < 3; ++c) {
