@@ -59,7 +59,9 @@ TEST(HandNormJob, CpuReferenceMatchesDirectComputation) {
   }
   for (uint32_t b = 0; b < job.bins; ++b) {
     ASSERT_NEAR(env[b], best[b], 1e-3f) << "bin " << b;
-    if (env[b] >= 0) ASSERT_NEAR(norms[ev[b]], env[b], 1e-6f);
+    if (env[b] >= 0) {
+      ASSERT_NEAR(norms[ev[b]], env[b], 1e-6f);
+    }
   }
 }
 
@@ -87,7 +89,9 @@ void ExpectPassMatchesReference(engine::Context& ctx, EnvelopeKey key, uint32_t 
   HandNormJob gpu = MakeJob(pts, key, n_gpu, e_gpu, v_gpu);
   cpu.Run(2);
   DeviceMesh mesh(ctx, pts, max_chunk);
-  if (max_chunk) ASSERT_GT(mesh.chunks().size(), 1u);
+  if (max_chunk) {
+    ASSERT_GT(mesh.chunks().size(), 1u);
+  }
   HandNormPass pass(ctx);
   pass.Run(gpu, mesh);
   for (size_t i = 0; i < n_cpu.size(); ++i) ASSERT_NEAR(n_gpu[i], n_cpu[i], 1e-4f * std::max(1.f, n_cpu[i])) << i;

@@ -94,7 +94,9 @@ TEST(GeneratorVariants, EveryBoneVariesOnItsOwnWithinTheRequestedPercentAndTheTr
     const int child = j + 1;
     const dvec3 a = Apply(hand.truth->to_paper_frame, hand.truth->joints[j]);
     const dvec3 b = Apply(hand.truth->to_paper_frame, hand.truth->joints[child]);
-    if (child != FingerTipJoint(*JointFinger(j))) EXPECT_NEAR(glm::distance(a, b), sk.bone_length[j], 1e-6) << kJointNames[j];
+    if (child != FingerTipJoint(*JointFinger(j))) {
+      EXPECT_NEAR(glm::distance(a, b), sk.bone_length[j], 1e-6) << kJointNames[j];
+    }
   }
   ASSERT_EQ(factors.size(), 19u);
   // Independent: no two bones share a factor, and they spread over most of the range.
