@@ -188,6 +188,10 @@ TEST_F(CanUml, PlayOverSocketCanKeepsUpWithUdpAndAStallCostsOneStaleSample) {
       // 960 Hz: the stall's 2,400 frames are more than one read takes in (1,024).
       "candump -L -r 4000000 vcan0 > stall.candump.log & CD=$!\n"
       "play_run stall can:vcan0 can:vcan0 1 --rate 960\n"
+      // candump writes a text line per frame through UML's trapped syscalls and can trail the bus
+      // by more than the run's end: SIGINT only once its log has stopped growing (it drops what
+      // its socket still holds when told to stop).
+      "a=-1; b=$(wc -c < stall.candump.log); while [ $a != $b ]; do sleep 0.5; a=$b; b=$(wc -c < stall.candump.log); done\n"
       "kill -INT $CD; wait $CD\n"
       "$H -q can-decode stall.candump.log --no-print --stats stall.log.json || exit 10\n";
   const UmlRun r = RunInUml(script, dir_, 110);
