@@ -82,7 +82,7 @@ if(HANDRIG_BUILD_BENCHMARKS)
   # Draco hand-model files against Debian's draco_encoder/draco_decoder (package draco).
   add_executable(bench_draco bench/bench_draco.cpp)
   target_link_libraries(bench_draco PRIVATE handrig_io_gltf handrig_rig handrig_synth ${HANDRIG_DRACO_TARGET} Eigen3::Eigen)
-  # The same model's mesh in spatial parts, serial and parallel: time, memory, bytes.
+  # A model written in 1-8 parts (the writer itself), serial and parallel: time, memory, bytes.
   add_executable(bench_draco_parts bench/bench_draco_parts.cpp handrig/peak_memory.cpp)
-  target_link_libraries(bench_draco_parts PRIVATE handrig_io_gltf ${HANDRIG_DRACO_TARGET} CLI11::CLI11)
+  target_link_libraries(bench_draco_parts PRIVATE handrig_io_gltf CLI11::CLI11)
 endif()
