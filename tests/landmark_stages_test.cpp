@@ -11,6 +11,7 @@
 #include "compute/frame.h"
 #include "compute/landmark_finder.h"
 #include "compute/landmark_stages/align.h"
+#include "compute/landmark_stages/contact_web.h"
 #include "compute/landmark_stages/finger_lines.h"
 #include "compute/landmark_stages/finger_profiles.h"
 #include "compute/landmark_stages/hand_boundary.h"
@@ -468,6 +469,132 @@ TEST(LandmarkStageJobs, ValidateRejectsEmptyAndMismatchedInputs) {
 
   EXPECT_FALSE((PlausibilityJob{}.Validate()));
   EXPECT_FALSE((OutputJob{}.Validate()));
+}
+
+
+// Two fingers pressed together (tubes of radius 8 mm, 15 mm apart: fused along a seam) on a
+// palm (a slab 28 mm thick that ends at z = 60): sampled surfaces, in the paper frame. The web
+// below their contact is where the seam's section thickens to the palm's: at the palm's top.
+std::vector<float> FusedFingersOnAPalm(double gap_mm = 0.0) {
+  std::vector<float> p;
+  auto add = [&](double x, double y, double z) {
+    p.push_back(static_cast<float>(x));
+    p.push_back(static_cast<float>(y));
+    p.push_back(static_cast<float>(z));
+  };
+  const double r = 8.0, cx = 7.5 + 0.5 * gap_mm;  // centres at +-cx: 1 mm of overlap without a gap
+  auto inside_tube = [&](double x, double y, double z, double c) {
+    return z >= 60 && z <= 140 && (x - c) * (x - c) + y * y < r * r - 1e-9;
+  };
+  for (double z = 60.0; z <= 140.0; z += 0.4) {
+    for (int k = 0; k < 160; ++k) {
+      const double a = 2 * 3.14159265358979 * k / 160;
+      for (double c : {-cx, cx}) {
+        const double x = c + r * std::cos(a), y = r * std::sin(a);
+        if (!inside_tube(x, y, z, -c)) add(x, y, z);
+      }
+    }
+  }
+  for (double c : {-cx, cx}) {  // caps
+    for (double t = 0.05; t < 1.0; t += 0.05) {
+      for (int k = 0; k < 80; ++k) {
+        const double a = 2 * 3.14159265358979 * k / 80, rr = r * std::sqrt(1 - t * t);
+        add(c + rr * std::cos(a), rr * std::sin(a), 140 + r * t);
+      }
+    }
+  }
+  for (double z = 0.0; z <= 60.0; z += 0.4) {  // the palm's faces and sides
+    for (double x = -40.0; x <= 40.0; x += 0.4) {
+      add(x, -14.0, z);
+      add(x, 14.0, z);
+    }
+    for (double y = -14.0; y <= 14.0; y += 0.4) {
+      add(-40.0, y, z);
+      add(40.0, y, z);
+    }
+  }
+  for (double x = -40.0; x <= 40.0; x += 0.4) {  // the palm's top, outside the fingers
+    for (double y = -14.0; y <= 14.0; y += 0.4) {
+      if (!inside_tube(x, y, 60.0, -cx) && !inside_tube(x, y, 60.0, cx)) add(x, y, 60.0);
+    }
+  }
+  return p;
+}
+
+TEST(ContactWeb, FusedFingersHaveTheirWebWhereTheSeamMeetsThePalm) {
+  const std::vector<float> framed = FusedFingersOnAPalm(0.0);
+  const size_t n = framed.size() / 3;
+  auto nearest = [&](const dvec3& q) {
+    uint32_t best = 0;
+    for (uint32_t i = 0; i < n; ++i) {
+      if (glm::length(Framed(framed, i) - q) < glm::length(Framed(framed, best) - q)) best = i;
+    }
+    return best;
+  };
+  ContactWebQuery q;
+  q.tips = {nearest({-30, 0, 100}), nearest({-7.5, 0, 148}), nearest({7.5, 0, 148}), nearest({30, 0, 100}),
+            nearest({40, 0, 50})};
+  q.a = 1;
+  q.b = 2;
+  q.contact = nearest({0, 0, 139.5});  // the seam's distal end: where the two caps meet
+  q.origin = dvec3(0, 0, -60);
+  q.hand_scale_mm = 200;
+  q.band_mm = 0.5;
+  const uint32_t web = WebBelowContact(framed, q);
+  ASSERT_NE(web, UINT32_MAX);
+  const dvec3 w = Framed(framed, web);
+  EXPECT_NEAR(w.z, 60.0, 3.0) << w.x << " " << w.y;
+  EXPECT_LT(std::abs(w.x), 1.0);
+
+  // The same fingers not reaching a palm within the search's reach: no web below the contact.
+  std::vector<float> no_palm;
+  for (size_t i = 0; i < n; ++i) {
+    if (framed[3 * i + 2] > 60.5f) no_palm.insert(no_palm.end(), framed.begin() + 3 * i, framed.begin() + 3 * i + 3);
+  }
+  ContactWebQuery q2 = q;
+  auto nearest2 = [&](const dvec3& t) {
+    uint32_t best = 0;
+    for (uint32_t i = 0; i < no_palm.size() / 3; ++i) {
+      if (glm::length(Framed(no_palm, i) - t) < glm::length(Framed(no_palm, best) - t)) best = i;
+    }
+    return best;
+  };
+  q2.tips = {nearest2({-7.5, 0, 70}), nearest2({-7.5, 0, 148}), nearest2({7.5, 0, 148}), nearest2({7.5, 0, 70}),
+             nearest2({0, 0, 100})};
+  q2.contact = nearest2({0, 0, 139.5});
+  EXPECT_EQ(WebBelowContact(no_palm, q2), UINT32_MAX);
+  q2.a = q2.b = 1;
+  EXPECT_EQ(WebBelowContact(no_palm, q2), UINT32_MAX);  // one finger is not a pair
+}
+
+// Fingers pressed together (the generator's --touching: fused in the scan from the webs to the
+// tips): the finder accepts the hand, takes each web where the seam meets the palm, and the
+// tips and proximal phalanges' bases land near the truth.
+TEST(TouchingFingers, AreAcceptedWithTheirWebsWhereTheSeamMeetsThePalm) {
+  synth::HandParams p;
+  p.touching = true;
+  p.spread_deg = 0.0;
+  p.length_mm = 200;
+  p.smooth = true;
+  p.forearm_mm = 10;
+  p.seed = 1010;
+  p.target_vertices = 150'000;
+  const synth::GeneratedHand g = synth::GenerateHand(p);
+  LandmarkFinder finder(nullptr);
+  const LandmarkResult r = finder.Find(g.mesh.positions, g.mesh.indices, {});
+  EXPECT_EQ(r.landmarks.hand, Handedness::Right);
+  int touching_notes = 0;
+  for (const std::string& n : r.diagnostics.notes) touching_notes += n.find("two fingers touch") != std::string::npos;
+  EXPECT_GE(touching_notes, 3);  // index-middle, middle-ring, ring-little
+  for (int f = 0; f < 5; ++f) {
+    const int tip = FingerTipJoint(static_cast<Finger>(f));
+    EXPECT_LT(glm::length(r.landmarks.joints[tip] - g.truth->joints[tip]), 9.0) << kFingerNames[f];
+  }
+  for (int f = 1; f < 5; ++f) {  // the MCPs (proximal phalanx bases), along the finger
+    const int mcp = FingerTipJoint(static_cast<Finger>(f)) - 3;
+    const dvec3 t = g.truth->joints[mcp], bone = glm::normalize(g.truth->joints[mcp + 1] - t);
+    EXPECT_LT(std::abs(glm::dot(r.landmarks.joints[mcp] - t, bone)), 15.0) << kFingerNames[f];
+  }
 }
 
 }  // namespace

@@ -365,10 +365,17 @@ void JointsJob::Run() const {
         const dvec3 near_centre = dvec3(ax.origin) + s_near * dvec3(ax.axis) +
                                   0.5 * double(fp.t_max[bn] + fp.t_min[bn]) * dvec3(ax.t_dir) +
                                   0.5 * double(fp.w_max[bn] + fp.w_min[bn]) * dvec3(ax.w_dir);
-        if (glm::length(near_centre - dip[f]) > 2.0) dir[f] = glm::normalize(near_centre - dip[f]);
+        // Unless the section leans (a fused neighbour's side in it): then the line to the tip.
+        if (glm::length(near_centre - dip[f]) > 2.0 &&
+            glm::dot(glm::normalize(near_centre - dip[f]), dir[f]) > std::cos(12.0 * kPi / 180.0)) {
+          dir[f] = glm::normalize(near_centre - dip[f]);
+        }
       }
       reach[f] = glm::length(joints[f][3] - dip[f]) + 10.0;
     }
+    constexpr double kTipReachMm = 8.0;
+    std::array<dvec3, 5> norm_tip;
+    for (int f = 0; f < 5; ++f) norm_tip[f] = P(out.tips[f]);
     std::array<double, 5> best;
     best.fill(-1e30);
     std::array<uint32_t, 5> best_v = out.tips;
@@ -388,7 +395,9 @@ void JointsJob::Run() const {
           owner_s = sd;
         }
       }
-      if (owner >= 0 && owner_s > 0 && owner_s > best[owner]) {
+      // Within a fingertip's size of the Hand-norm tip: where a neighbour is fused alongside, the
+      // sections' centres lean towards it and so would the axis's extreme.
+      if (owner >= 0 && owner_s > 0 && owner_s > best[owner] && glm::length(q - norm_tip[owner]) <= kTipReachMm) {
         best[owner] = owner_s;
         best_v[owner] = static_cast<uint32_t>(i);
       }

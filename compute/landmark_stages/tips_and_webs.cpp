@@ -10,6 +10,7 @@
 
 #include "compute/envelope_dips.h"
 #include "compute/huge_allocator.h"
+#include "compute/landmark_stages/contact_web.h"
 #include "compute/merge_tree.h"
 #include "compute/peaks.h"
 
@@ -100,7 +101,12 @@ void TipsAndWebsJob::Run() const {
     MergeTree tree;
     MergeTreeJob job{norms, indices, 0.25f * top, include, &tree};
     job.Run();
-    const double min_persistence = std::max(6.0, 0.04 * top);
+    // Fingers spread apart merge at their webs, tens of mm below the tips; fingers in contact
+    // (fused in the scan) merge where they touch, a few mm below the lower tip. Noise and skin
+    // relief make maxima of well under 1 mm. So maxima down to 2 mm count, and a weak fifth
+    // tip (below the floor a spread finger clears) must stand well clear of the sixth.
+    const double spread_persistence = std::max(6.0, 0.04 * top);
+    const double min_persistence = std::max(2.0, 0.012 * top);
     const double max_angle = 110.0 * kPi / 180.0;
     std::vector<std::pair<float, uint32_t>> candidates;
     for (size_t k = 0; k < tree.maxima.size(); ++k) {
@@ -109,11 +115,29 @@ void TipsAndWebsJob::Run() const {
       candidates.emplace_back(tree.persistence[k], tree.maxima[k]);
     }
     std::sort(candidates.begin(), candidates.end(), std::greater<>());
+    if (spdlog::should_log(spdlog::level::trace)) {
+      std::vector<std::pair<float, uint32_t>> all;
+      for (size_t k = 0; k < tree.maxima.size(); ++k) {
+        if (tree.persistence[k] >= 0.5f) all.emplace_back(tree.persistence[k], tree.maxima[k]);
+      }
+      std::sort(all.begin(), all.end(), std::greater<>());
+      for (size_t k = 0; k < std::min<size_t>(all.size(), 12); ++k) {
+        const dvec3 q = P(all[k].second);
+        spdlog::trace("any maximum {}: key {:.3f} norm {:.1f} persistence {:.2f} at {:.1f} {:.1f} {:.1f}", k, Key(q),
+                      norms[all[k].second], std::min(all[k].first, 1e9f), q.x, q.y, q.z);
+      }
+    }
     for (size_t k = 0; k < std::min<size_t>(candidates.size(), 8); ++k) {
       spdlog::debug("surface maximum {}: key {:.3f} norm {:.1f} persistence {:.1f}", k, Key(P(candidates[k].second)),
                     norms[candidates[k].second], std::min(candidates[k].first, 1e9f));
     }
     if (candidates.size() < 5) not_a_hand(candidates.size(), "the surface");
+    if (candidates.size() > 5 && candidates[4].first < spread_persistence && candidates[5].first > 0.5 * candidates[4].first) {
+      throw HandError("the fingertips are ambiguous: the fifth most distinct tip (" +
+                      std::to_string(int(std::lround(candidates[4].first))) + " mm above where it joins a neighbour) " +
+                      "is not clearly more distinct than the sixth (" +
+                      std::to_string(int(std::lround(candidates[5].first))) + " mm)" + strategy->few_tips_advice);
+    }
     if (candidates.size() > 5 && candidates[5].first > 0.5 * std::min(candidates[4].first, 1e9f) &&
         candidates[5].first > 15.0) {
       not_a_hand(candidates.size(), "the surface");
@@ -124,6 +148,8 @@ void TipsAndWebsJob::Run() const {
     for (int f = 0; f < 5; ++f) tip_v[f] = chosen[f];
     tips_found = true;
     const auto merges = MergesBetween(tree, chosen);
+    double band_mm = -1;  // half-width of a section band: computed when a contact needs it
+    std::array<bool, 4> web_below_contact{};  // per pair: a contact whose web was found below it
     for (int f = 0; f < 4; ++f) {
       const uint32_t a = 1u << f, b = 1u << (f + 1);
       for (const ChosenMerge& m : merges) {
@@ -133,6 +159,46 @@ void TipsAndWebsJob::Run() const {
           break;
         }
       }
+      // A saddle this close below the lower tip is a contact, not a web (a web lies a free
+      // finger's length below, more for the thumb at either end of the row): the web is at the
+      // end of the slot below the contact.
+      if (!root_found[f]) continue;
+      const double drop = std::min(norms[chosen[f]], norms[chosen[f + 1]]) - norms[root_v[f]];
+      const double free_length = (f == 0 || f == 3 ? 0.2 : 0.15) * top;
+      if (drop >= free_length) continue;
+      if (band_mm < 0) band_mm = 0.75 * MeanEdgeLength(framed, indices, 1.0, 0);
+      ContactWebQuery query;
+      for (int g = 0; g < 5; ++g) query.tips[g] = chosen[g];
+      query.a = f;
+      query.b = f + 1;
+      query.contact = root_v[f];
+      query.origin = origin;
+      query.hand_scale_mm = top;
+      query.band_mm = std::max(0.3, band_mm);
+      const uint32_t web = WebBelowContact(framed, query);
+      spdlog::debug("fingers {}-{} merge {:.1f} mm below the lower tip (a web lies {:.0f} or more): web below the contact {}",
+                    f, f + 1, drop, free_length, web == UINT32_MAX ? std::string("not found") : fmt::format("{:.1f} mm lower", norms[root_v[f]] - norms[web]));
+      if (web != UINT32_MAX) {
+        root_v[f] = web;
+        web_below_contact[f] = true;
+        note("two fingers touch: their web was taken at the end of the slot below the contact");
+      } else {
+        note("two fingers touch down to the palm: their web is the contact's (no slot between them)");
+      }
+    }
+    // A weak tip (less distinct than a spread finger's) is a finger pressed against a neighbour
+    // only where the seam between them ends at a web; otherwise it is a bump on a curled finger
+    // (a knuckle), and the hand's real tip is not on the surface as a maximum.
+    for (int k = 0; k < 5; ++k) {
+      float persistence = 0;
+      for (const auto& c : candidates) {
+        if (c.second == chosen[k]) persistence = c.first;
+      }
+      if (persistence >= spread_persistence) continue;
+      if ((k > 0 && web_below_contact[k - 1]) || (k < 4 && web_below_contact[k])) continue;
+      throw HandError("one of the five most distinct tips (" + std::to_string(int(std::lround(persistence))) +
+                      " mm above where it joins the hand) is not a fingertip: no seam to a neighbour ends at a web, "
+                      "so it is a bump (a curled finger's knuckle?)" + strategy->few_tips_advice);
     }
     result.surface_extrema_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - tm).count();
   }

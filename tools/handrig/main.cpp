@@ -23,11 +23,13 @@ int main(int argc, char** argv) {
                  "an index or a name substring (see `handrig devices`)")
       ->default_val("auto");
   app.add_flag("--validation", globals.validation, "enable the Khronos validation layers");
-  app.add_flag("-v,--verbose", globals.verbosity, "more output (repeat for debug)");
+  app.add_flag("-v,--verbose", globals.verbosity, "more output (-v debug, -vv trace)");
   app.add_flag("-q,--quiet", globals.quiet, "only warnings and errors");
   app.parse_complete_callback([&] {
     spdlog::set_level(globals.quiet ? spdlog::level::warn
-                                    : globals.verbosity > 0 ? spdlog::level::debug : spdlog::level::info);
+                                    : globals.verbosity > 1 ? spdlog::level::trace
+                                    : globals.verbosity > 0 ? spdlog::level::debug
+                                                            : spdlog::level::info);
   });
 
   AddDevicesCommand(app, globals);
