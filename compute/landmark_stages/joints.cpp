@@ -1,5 +1,7 @@
 #include "compute/landmark_stages/joints.h"
 
+#include <spdlog/spdlog.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -361,6 +363,9 @@ void JointsJob::Run() const {
       const double s_near = fp.joint_s[3] - 0.35 * (fp.joint_s[3] - fp.joint_s[2]);
       const int bn = std::clamp(static_cast<int>((s_near - ax.s_min) / ds), 0, static_cast<int>(fp.bins) - 1);
       dir[f] = glm::normalize(joints[f][3] - dip[f]);
+      // The middle phalanx's line (the thumb's proximal) continued: the distal phalanx bends
+      // little from it, and it does not lean towards a neighbour the tip region is fused with.
+      const dvec3 along_middle = glm::normalize(dip[f] - joints[f][1]);
       if (fp.count[bn] >= 3) {
         const dvec3 near_centre = dvec3(ax.origin) + s_near * dvec3(ax.axis) +
                                   0.5 * double(fp.t_max[bn] + fp.t_min[bn]) * dvec3(ax.t_dir) +
@@ -369,11 +374,14 @@ void JointsJob::Run() const {
         if (glm::length(near_centre - dip[f]) > 2.0 &&
             glm::dot(glm::normalize(near_centre - dip[f]), dir[f]) > std::cos(12.0 * kPi / 180.0)) {
           dir[f] = glm::normalize(near_centre - dip[f]);
+        } else {
+          dir[f] = along_middle;
         }
       }
       reach[f] = glm::length(joints[f][3] - dip[f]) + 10.0;
     }
-    constexpr double kTipReachMm = 8.0;
+    constexpr double kTipReachMm = 4.0;  // from the Hand-norm tip
+    constexpr double kTipAxisMm = 5.0;   // from the distal axis: the apex, not a seam rising beside it
     std::array<dvec3, 5> norm_tip;
     for (int f = 0; f < 5; ++f) norm_tip[f] = P(out.tips[f]);
     std::array<double, 5> best;
@@ -397,14 +405,18 @@ void JointsJob::Run() const {
       }
       // Within a fingertip's size of the Hand-norm tip: where a neighbour is fused alongside, the
       // sections' centres lean towards it and so would the axis's extreme.
-      if (owner >= 0 && owner_s > 0 && owner_s > best[owner] && glm::length(q - norm_tip[owner]) <= kTipReachMm) {
+      if (owner >= 0 && owner_s > 0 && owner_s > best[owner] && owner_r <= kTipAxisMm &&
+          glm::length(q - norm_tip[owner]) <= kTipReachMm) {
         best[owner] = owner_s;
         best_v[owner] = static_cast<uint32_t>(i);
       }
     }
     for (int f = 0; f < 5; ++f) {
+      const dvec3 q = P(best_v[f]);
+      spdlog::trace("tip {}: Hand-norm tip {:.1f} {:.1f} {:.1f} -> {:.1f} {:.1f} {:.1f} along the distal phalanx (dip {:.1f} {:.1f} {:.1f})", f,
+                    norm_tip[f].x, norm_tip[f].y, norm_tip[f].z, q.x, q.y, q.z, dip[f].x, dip[f].y, dip[f].z);
       out.tips[f] = best_v[f];
-      joints[f][3] = P(best_v[f]);
+      joints[f][3] = q;
     }
   }
 }
