@@ -165,7 +165,8 @@ LandmarkResult LandmarkFinder::Find(std::span<const float> positions, std::span<
                                  .roots = tips.roots,
                                  .strategy = &strategy,
                                  .output = &lines,
-                                 .notes = &diag.notes};
+                                 .notes = &diag.notes,
+                                 .free_parts = &tips.free_parts};
   Check(lines_job.Validate(), "finger lines");
   lines_job.Run();
   time("landmarks", tl);

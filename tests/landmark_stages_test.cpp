@@ -104,7 +104,7 @@ std::unique_ptr<Chain> BuildChain() {
                  &c->tips,
                  &c->notes}
       .Run();
-  FingerLinesJob{c->framed, c->tips.tips, c->tips.roots, &kDefault, &c->lines, &c->notes}.Run();
+  FingerLinesJob{c->framed, c->tips.tips, c->tips.roots, &kDefault, &c->lines, &c->notes, &c->tips.free_parts}.Run();
   c->to_frame = c->wrist.to_frame;
   c->centroid = c->wrist.centroid;
   c->origin = c->wrist.origin;

@@ -105,4 +105,64 @@ uint32_t WebBelowContact(std::span<const float> framed, const ContactWebQuery& q
   return UINT32_MAX;
 }
 
+
+std::vector<uint32_t> FreePartAbove(std::span<const float> framed, std::span<const uint32_t> indices,
+                                    std::span<const float> norms, uint32_t tip, float level, double radius_mm,
+                                    std::span<const uint32_t> other_tips) {
+  const size_t n = framed.size() / 3;
+  if (tip >= n || norms.size() != n || norms[tip] <= level) return {};
+  const dvec3 t = Framed(framed, tip);
+  const double r2 = radius_mm * radius_mm;
+  auto near = [&](uint32_t v) {
+    const dvec3 d = Framed(framed, v) - t;
+    return glm::dot(d, d) <= r2;
+  };
+  // The triangles wholly above the level and within reach, then a flood from the tip over them.
+  std::vector<std::pair<uint32_t, uint32_t>> edges;  // both directions
+  for (size_t k = 0; k + 2 < indices.size(); k += 3) {
+    const uint32_t a = indices[k], b = indices[k + 1], c = indices[k + 2];
+    if (a >= n || b >= n || c >= n) continue;
+    if (norms[a] <= level || norms[b] <= level || norms[c] <= level) continue;
+    if (!near(a) || !near(b) || !near(c)) continue;
+    for (auto [u, v] : {std::pair{a, b}, std::pair{b, c}, std::pair{c, a}}) {
+      edges.emplace_back(u, v);
+      edges.emplace_back(v, u);
+    }
+  }
+  std::sort(edges.begin(), edges.end());
+  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+  std::vector<uint32_t> local;  // the vertices of those triangles, sorted
+  for (const auto& e : edges) {
+    if (local.empty() || local.back() != e.first) local.push_back(e.first);
+  }
+  auto slot = [&](uint32_t v) { return static_cast<size_t>(std::lower_bound(local.begin(), local.end(), v) - local.begin()); };
+  const size_t tip_slot = slot(tip);
+  if (tip_slot >= local.size() || local[tip_slot] != tip) return {tip};  // no triangle above the level
+  std::vector<uint8_t> reached(local.size(), 0);
+  std::vector<uint32_t> frontier{tip};
+  reached[tip_slot] = 1;
+  while (!frontier.empty()) {
+    std::vector<uint32_t> next;
+    for (uint32_t u : frontier) {
+      for (auto it = std::lower_bound(edges.begin(), edges.end(), std::pair<uint32_t, uint32_t>{u, 0});
+           it != edges.end() && it->first == u; ++it) {
+        uint8_t& r = reached[slot(it->second)];
+        if (!r) {
+          r = 1;
+          next.push_back(it->second);
+        }
+      }
+    }
+    frontier.swap(next);
+  }
+  std::vector<uint32_t> seen;
+  for (size_t i = 0; i < local.size(); ++i) {
+    if (reached[i]) seen.push_back(local[i]);
+  }
+  for (uint32_t o : other_tips) {
+    if (o != tip && std::binary_search(seen.begin(), seen.end(), o)) return {};
+  }
+  return seen;
+}
+
 }  // namespace handrig::stages

@@ -8,6 +8,7 @@
 #include <array>
 #include <cstdint>
 #include <span>
+#include <vector>
 
 #include "compute/landmark_stages/stage_common.h"
 
@@ -25,5 +26,16 @@ struct ContactWebQuery {
 // The web vertex below the contact, or UINT32_MAX where the section shows no slot (the fingers
 // are fused down to the palm, or they do not touch: the saddle is their web).
 uint32_t WebBelowContact(std::span<const float> framed, const ContactWebQuery& query);
+
+}  // namespace handrig::stages
+
+namespace handrig::stages {
+
+// The free part of a finger that touches a neighbour: the vertices connected to `tip` through
+// vertices whose Hand norm exceeds `level` (the contact's), within `radius_mm` of the tip. Empty
+// when that part reaches another of `other_tips` (it is not the finger's alone). Sorted.
+std::vector<uint32_t> FreePartAbove(std::span<const float> framed, std::span<const uint32_t> indices,
+                                    std::span<const float> norms, uint32_t tip, float level, double radius_mm,
+                                    std::span<const uint32_t> other_tips);
 
 }  // namespace handrig::stages

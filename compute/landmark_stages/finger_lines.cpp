@@ -3,10 +3,12 @@
 #include "compute/frame.h"
 #include "compute/moments.h"
 
+#include <spdlog/spdlog.h>
+
 namespace handrig::stages {
 
 dvec3 DistalAxis(std::span<const float> framed, const std::array<uint32_t, 5>& tip_vertices, int f, const dvec3& towards,
-                 double radius, dvec3* centre) {
+                 double radius, dvec3* centre, std::span<const uint32_t> only) {
   auto P = [&](uint32_t v) { return Framed(framed, v); };
   // Vertices within `radius` of this tip, nearer to it than to any other tip, and within a
   // finger's radius of the current axis; the axis refitted to them (principal axis) a few times,
@@ -15,8 +17,8 @@ dvec3 DistalAxis(std::span<const float> framed, const std::array<uint32_t, 5>& t
   for (int g = 0; g < 5; ++g) tips[g] = P(tip_vertices[g]);
   const size_t n = framed.size() / 3;
   // Candidates once: within the sphere and in this tip's Voronoi cell.
-  std::vector<uint32_t> near;
-  for (size_t i = 0; i < n; ++i) {
+  std::vector<uint32_t> near(only.begin(), only.end());
+  for (size_t i = 0; i < n && only.empty(); ++i) {
     const dvec3 q = P(static_cast<uint32_t>(i));
     const double d = glm::length(q - tips[f]);
     if (d > radius) continue;
@@ -73,10 +75,13 @@ void FingerLinesJob::Run() const {
     auto mirrored = [&](int f, int web_vertex, uint32_t* vertex) {
       const dvec3 tip = P(tips[f]), web = P(web_vertex);
       dvec3 centre;
-      const dvec3 axis = DistalAxis(framed, tips, f, web, 0.6 * glm::length(tip - web), &centre);
+      const std::span<const uint32_t> free_part = free_parts ? std::span<const uint32_t>((*free_parts)[f]) : std::span<const uint32_t>();
+      const dvec3 axis = DistalAxis(framed, tips, f, web, 0.6 * glm::length(tip - web), &centre, free_part);
       const dvec3 level = centre + glm::dot(web - centre, axis) * axis;
       const dvec3 target = 2.0 * level - web;
       *vertex = NearestVertex(framed, target, 15.0);
+      spdlog::trace("finger {}: distal axis {:.2f} {:.2f} {:.2f} through {:.1f} {:.1f} {:.1f}; web {:.1f} {:.1f} {:.1f} mirrored to {:.1f} {:.1f} {:.1f}",
+                    f, axis.x, axis.y, axis.z, centre.x, centre.y, centre.z, web.x, web.y, web.z, target.x, target.y, target.z);
       return level;
     };
     uint32_t v = UINT32_MAX;

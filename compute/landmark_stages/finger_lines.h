@@ -25,6 +25,7 @@ struct FingerLinesJob {
   const LandmarkStrategy* strategy = nullptr;              // whether outer roots are mirrored
   FingerLinesOutput* output = nullptr;                     // out
   std::vector<std::string>* notes = nullptr;               // out, optional: where the vertex-count rule was kept
+  const std::array<std::vector<uint32_t>, 5>* free_parts = nullptr;  // optional (TipsAndWebsJob): the distal axes of fingers that touch
 
   bool Validate() const;
   void Run() const;
@@ -32,8 +33,9 @@ struct FingerLinesJob {
 
 // Principal axis (towards the tip) and centroid of finger f's distal part: the vertices within
 // `radius` of its tip that are nearer to it than to any other tip, refitted from the line
-// towards `towards` a few times.
+// towards `towards` a few times. With `only` (the finger's free part above a contact), those
+// vertices instead of the sphere's.
 dvec3 DistalAxis(std::span<const float> framed, const std::array<uint32_t, 5>& tip_vertices, int f, const dvec3& towards,
-                 double radius, dvec3* centre);
+                 double radius, dvec3* centre, std::span<const uint32_t> only = {});
 
 }  // namespace handrig::stages

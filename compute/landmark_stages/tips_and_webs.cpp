@@ -82,6 +82,7 @@ void TipsAndWebsJob::Run() const {
   };
 
   std::array<uint32_t, 5> tip_v{};
+  std::array<std::vector<uint32_t>, 5> free_part;  // per boundary position (fingers that touch)
   std::array<uint32_t, 4> root_v{};
   std::array<bool, 4> root_found{};
   bool tips_found = false;
@@ -150,6 +151,7 @@ void TipsAndWebsJob::Run() const {
     const auto merges = MergesBetween(tree, chosen);
     double band_mm = -1;  // half-width of a section band: computed when a contact needs it
     std::array<bool, 4> web_below_contact{};  // per pair: a contact whose web was found below it
+    constexpr double kMinFreePartMm = 12.0;     // a finger's part above a contact that gives its axis
     for (int f = 0; f < 4; ++f) {
       const uint32_t a = 1u << f, b = 1u << (f + 1);
       for (const ChosenMerge& m : merges) {
@@ -167,6 +169,14 @@ void TipsAndWebsJob::Run() const {
       const double free_length = (f == 0 || f == 3 ? 0.2 : 0.15) * top;
       if (drop >= free_length) continue;
       if (band_mm < 0) band_mm = 0.75 * MeanEdgeLength(framed, indices, 1.0, 0);
+      // The shorter finger's free part above the contact (its own distal axis, unbent by the
+      // neighbour it lies against), where it is long enough to give an axis.
+      {
+        const int k = norms[chosen[f]] < norms[chosen[f + 1]] ? f : f + 1;
+        if (drop >= kMinFreePartMm && free_part[k].empty()) {
+          free_part[k] = FreePartAbove(framed, indices, norms, chosen[k], norms[root_v[f]] + 0.5f, 1.5 * drop + 20.0, chosen);
+        }
+      }
       ContactWebQuery query;
       for (int g = 0; g < 5; ++g) query.tips[g] = chosen[g];
       query.a = f;
@@ -284,6 +294,7 @@ void TipsAndWebsJob::Run() const {
   for (int f = 0; f < 5; ++f) {
     const int k = static_cast<int>(order[f]);  // boundary position of finger f
     result.tips[f] = tip_v[k];
+    result.free_parts[f] = std::move(free_part[k]);
     // Roots on the boundary at positions k-1|k (left) and k|k+1 (right); outer ones at the ends.
     const uint32_t left = k == 0 ? first_outer_v : root_v[k - 1];
     const uint32_t right = k == 4 ? last_outer_v : root_v[k];
