@@ -129,6 +129,19 @@ void MergeTreeJob::Run() const {
       parent[v] = root;
     }
   }
+  // The size of each component left when the sweep ends, for the maxima that never merged: a
+  // scan's debris (a fused-in bubble, a floating fragment) is such a component, and small.
+  tree.swept = m;
+  tree.final_size.assign(tree.maxima.size(), 0);
+  {
+    HugeVector<uint32_t> size(m, 0);
+    for (uint32_t v = 0; v < m; ++v) ++size[find(v)];
+    for (size_t k = 0; k < tree.maxima.size(); ++k) {
+      if (!std::isinf(tree.persistence[k])) continue;
+      const uint32_t v = local[tree.maxima[k]];
+      tree.final_size[k] = size[find(v)];
+    }
+  }
   // Components that never merged die where the sweep stops: only the highest keeps infinity.
   if (m > 0) {
     const float floor_value = values[global[order[m - 1]]];

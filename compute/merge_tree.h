@@ -21,6 +21,8 @@ struct MergeTree {
   std::vector<uint32_t> maxima;       // every local maximum (component birth), in sweep order
   std::vector<float> persistence;     // per maximum: birth value - death value (infinity for the global maximum)
   std::vector<MergeEvent> events;     // in sweep order (decreasing saddle value)
+  std::vector<uint32_t> final_size;   // per maximum: vertices of its component when the sweep ends (0 if it merged into another)
+  uint32_t swept = 0;                 // vertices swept (at or above min_value, included)
 };
 
 struct MergeTreeJob {

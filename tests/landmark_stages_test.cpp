@@ -597,5 +597,36 @@ TEST(TouchingFingers, AreAcceptedWithTheirWebsWhereTheSeamMeetsThePalm) {
   }
 }
 
+// A bubble inside a finger (scanners' fusion leaves such closed shells where surfaces touch): a
+// separate component whose maximum never merges, so its "persistence" is large. It is debris:
+// the landmarks are those of the hand without it.
+TEST(Debris, ASmallClosedShellInsideAFingerIsLeftOut) {
+  synth::HandParams p;
+  p.length_mm = 190;
+  p.seed = 5;
+  p.target_vertices = 60'000;
+  const synth::GeneratedHand g = synth::GenerateHand(p);
+  LandmarkFinder finder(nullptr);
+  const LandmarkResult clean = finder.Find(g.mesh.positions, g.mesh.indices, {});
+  std::vector<float> positions = g.mesh.positions;
+  std::vector<uint32_t> indices = g.mesh.indices;
+  const uint32_t base = static_cast<uint32_t>(positions.size() / 3);
+  const dvec3 c = g.truth->joints[static_cast<int>(Joint::MiddlePhalanxIntermediate)];
+  for (const dvec3& d : {dvec3(1, 1, 1), dvec3(1, -1, -1), dvec3(-1, 1, -1), dvec3(-1, -1, 1)}) {
+    const dvec3 q = c + 1.5 * d;
+    positions.insert(positions.end(), {float(q.x), float(q.y), float(q.z)});
+  }
+  indices.insert(indices.end(), {base, base + 1, base + 2, base, base + 3, base + 1, base, base + 2, base + 3,
+                                 base + 1, base + 3, base + 2});
+  const LandmarkResult r = finder.Find(positions, indices, {});
+  int debris_notes = 0;
+  for (const std::string& n : r.diagnostics.notes) debris_notes += n.find("debris") != std::string::npos;
+  EXPECT_EQ(debris_notes, 1);
+  for (int f = 0; f < 5; ++f) {
+    const int tip = FingerTipJoint(static_cast<Finger>(f));
+    EXPECT_LT(glm::length(r.landmarks.joints[tip] - clean.landmarks.joints[tip]), 0.5) << kFingerNames[f];
+  }
+}
+
 }  // namespace
 }  // namespace handrig

@@ -55,6 +55,36 @@ TEST(MergeTree, TwoHillsMergeAtTheirSaddle) {
   }
 }
 
+TEST(MergeTree, ComponentsThatNeverMergeReportTheirSize) {
+  std::vector<float> values;
+  std::vector<uint32_t> indices;
+  // One hill on a 21 x 21 grid, and a separate triangle (debris) above it.
+  Grid(21, 21, [](int x, int y) { return 10.f - 0.01f * ((x - 10.f) * (x - 10.f) + (y - 10.f) * (y - 10.f)); }, values, indices);
+  const uint32_t n = static_cast<uint32_t>(values.size());
+  values.insert(values.end(), {20.f, 19.f, 18.f});
+  indices.insert(indices.end(), {n, n + 1, n + 2});
+  MergeTree tree;
+  MergeTreeJob job{values, indices, -1e30f, {}, &tree};
+  ASSERT_TRUE(job.Validate());
+  job.Run();
+  EXPECT_EQ(tree.swept, n + 3);
+  ASSERT_EQ(tree.maxima.size(), tree.final_size.size());
+  bool saw_debris = false, saw_hill = false;
+  for (size_t k = 0; k < tree.maxima.size(); ++k) {
+    if (tree.maxima[k] == n) {
+      EXPECT_EQ(tree.final_size[k], 3u);  // the debris: highest, never merged
+      saw_debris = true;
+    } else if (tree.maxima[k] == 10u * 21 + 10) {
+      EXPECT_EQ(tree.final_size[k], n);
+      saw_hill = true;
+    } else {
+      EXPECT_EQ(tree.final_size[k], 0u);  // merged into another
+    }
+  }
+  EXPECT_TRUE(saw_debris);
+  EXPECT_TRUE(saw_hill);
+}
+
 TEST(MergeTree, MinValueAndMaskLeaveVerticesOut) {
   std::vector<float> values;
   std::vector<uint32_t> indices;

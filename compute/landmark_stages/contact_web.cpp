@@ -96,8 +96,12 @@ uint32_t WebBelowContact(std::span<const float> framed, const ContactWebQuery& q
   for (long b = first; b >= 0; --b) palm = std::max(palm, thickness(b));
   if (palm < 1.4 * seam || palm < 0.05 * scale) return UINT32_MAX;  // no groove that ends
   const double threshold = 0.5 * (seam + palm);
+  // A web's own crest thickens into the palm within a few mm; a seam between fused fingers stays
+  // thin for a phalanx or more before it does.
+  const long min_seam = static_cast<long>(std::ceil(0.06 * scale / bin));
   for (long b = first - seam_bins; b >= 0; --b) {
     if (thickness(b) < threshold) continue;
+    if (first - b < min_seam) return UINT32_MAX;
     long stays = 0;
     while (b - stays >= 0 && thickness(b - stays) >= threshold && stays < min_run) ++stays;
     if (stays >= min_run || b - stays < 0) return highest[b];

@@ -110,12 +110,21 @@ void TipsAndWebsJob::Run() const {
     const double min_persistence = std::max(2.0, 0.012 * top);
     const double max_angle = 110.0 * kPi / 180.0;
     std::vector<std::pair<float, uint32_t>> candidates;
+    // A component of the surface with well under 1 % of the hand's vertices (a bubble fused in
+    // between touching fingers, a fragment floating beside the scan) is debris, not a finger.
+    const uint32_t min_component = std::max<uint32_t>(50, tree.swept / 200);
+    size_t debris = 0;
     for (size_t k = 0; k < tree.maxima.size(); ++k) {
+      if (tree.final_size[k] > 0 && tree.final_size[k] < min_component) {
+        ++debris;
+        continue;
+      }
       if (tree.persistence[k] < min_persistence) continue;
       if (std::abs(Key(P(tree.maxima[k]))) > max_angle) continue;
       candidates.emplace_back(tree.persistence[k], tree.maxima[k]);
     }
     std::sort(candidates.begin(), candidates.end(), std::greater<>());
+    if (debris > 0) note(std::to_string(debris) + " small separate piece" + (debris == 1 ? "" : "s") + " of surface (debris) left out of the fingertips");
     if (spdlog::should_log(spdlog::level::trace)) {
       std::vector<std::pair<float, uint32_t>> all;
       for (size_t k = 0; k < tree.maxima.size(); ++k) {
@@ -161,19 +170,22 @@ void TipsAndWebsJob::Run() const {
           break;
         }
       }
-      // A saddle this close below the lower tip is a contact, not a web (a web lies a free
-      // finger's length below, more for the thumb at either end of the row): the web is at the
-      // end of the slot below the contact.
+      // A saddle this close below the lower tip is a contact, not a web: fingers that touch merge
+      // where they touch, and a web lies a free finger's length below (more for the fingers at
+      // either end of the row). The section between the two fingers then shows where the web is
+      // (a slot or a thin seam below the contact, then the palm). Farther down a saddle is taken
+      // as the web: long webs (membranes between spread fingers) read as seams too.
       if (!root_found[f]) continue;
       const double drop = std::min(norms[chosen[f]], norms[chosen[f + 1]]) - norms[root_v[f]];
       const double free_length = (f == 0 || f == 3 ? 0.2 : 0.15) * top;
       if (drop >= free_length) continue;
       if (band_mm < 0) band_mm = 0.75 * MeanEdgeLength(framed, indices, 1.0, 0);
-      // The shorter finger's free part above the contact (its own distal axis, unbent by the
-      // neighbour it lies against), where it is long enough to give an axis.
+      // The free part above the contact of a finger at the row's end (a thumb laid along the
+      // index, a little finger against the ring): its own distal axis, unbent by the neighbour it
+      // lies against, for its outer root; where it is the shorter one and long enough for an axis.
       {
         const int k = norms[chosen[f]] < norms[chosen[f + 1]] ? f : f + 1;
-        if (drop >= kMinFreePartMm && free_part[k].empty()) {
+        if ((k == 0 || k == 4) && drop >= kMinFreePartMm && free_part[k].empty()) {
           free_part[k] = FreePartAbove(framed, indices, norms, chosen[k], norms[root_v[f]] + 0.5f, 1.5 * drop + 20.0, chosen);
         }
       }
