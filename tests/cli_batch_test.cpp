@@ -12,6 +12,7 @@
 #include <random>
 #include <set>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -157,6 +158,56 @@ TEST_F(CliBatch, AKilledBatchResumesWithoutRedoingScans) {
   EXPECT_EQ(Statuses(ReadJson(killed / "summary.json")).at("s1"), "skipped");
 }
 
+// stdout holds one JSON object per line (docs/batch.md), -q or not: a line per scan as it
+// finishes, then the run's "end" line with the counts and the exit status.
+std::vector<json> JsonLines(const std::string& stdout_text) {
+  std::vector<json> lines;
+  size_t at = 0;
+  while (at < stdout_text.size()) {
+    const size_t end = stdout_text.find('\n', at);
+    const std::string line = stdout_text.substr(at, end == std::string::npos ? std::string::npos : end - at);
+    EXPECT_EQ(line.rfind("{\"handrig_batch\":1,\"event\":", 0), 0u) << "not an event line: " << line;
+    lines.push_back(json::parse(line, nullptr, false));
+    EXPECT_FALSE(lines.back().is_discarded()) << line;
+    if (end == std::string::npos) break;
+    at = end + 1;
+  }
+  return lines;
+}
+
+TEST_F(CliBatch, StdoutHasAJsonLinePerScanAndAnEndLine) {
+  const fs::path in = dir_ / "lines", out = dir_ / "lines-out";
+  fs::create_directories(in);
+  fs::copy_file(dir_ / "good" / "s1.ply", in / "hand.ply");
+  { std::ofstream(in / "noise.ply") << "ply\nformat ascii 1.0\nelement vertex 99\n"; }
+  const std::string batch = "(" + Bin() + " -q batch " + in.string() + " --no-figures -o " + out.string() + " 2>/dev/null)";
+  for (const char* pass : {"first", "again"}) {
+    const CommandRun r = Shell(batch);
+    EXPECT_EQ(r.code, 1) << pass << "\n" << r.output;
+    const std::vector<json> lines = JsonLines(r.output);
+    ASSERT_EQ(lines.size(), 3u) << pass << "\n" << r.output;
+    std::map<std::string, json> scans;
+    for (size_t i = 0; i < 2; ++i) {
+      EXPECT_EQ(lines[i]["event"], "scan") << lines[i];
+      EXPECT_EQ(lines[i]["shard"], "0/1");
+      EXPECT_EQ(lines[i]["of"], 2);
+      EXPECT_TRUE(lines[i]["seconds"].is_number()) << lines[i];
+      scans[lines[i]["name"]] = lines[i];
+    }
+    ASSERT_EQ(scans.size(), 2u);
+    EXPECT_EQ(scans["hand"]["status"], std::string(pass) == "first" ? "done" : "skipped") << pass;
+    EXPECT_EQ(scans["hand"]["reason"], std::string(pass) == "first" ? "" : "up to date") << pass;
+    EXPECT_EQ(scans["noise"]["status"], "failed");
+    EXPECT_NE(scans["noise"]["reason"].get<std::string>().find("PLY"), std::string::npos) << scans["noise"];
+    const json& end = lines[2];
+    EXPECT_EQ(end["event"], "end");
+    EXPECT_EQ(end["failed"], 1);
+    EXPECT_EQ(end[std::string(pass) == "first" ? "done" : "skipped"], 1) << end;
+    EXPECT_EQ(end["exit_status"], 1);
+    EXPECT_EQ(end["summary"], (out / "summary.json").string());
+  }
+}
+
 TEST_F(CliBatch, TwoShardsCoverEveryScanOnceAndMerge) {
   const fs::path good = dir_ / "good", out = dir_ / "sharded";
   std::map<std::string, int> seen;
@@ -177,6 +228,8 @@ TEST_F(CliBatch, TwoShardsCoverEveryScanOnceAndMerge) {
   const json summary = ReadJson(out / "summary.json");
   EXPECT_EQ(summary["scans"].size(), 4u);
   EXPECT_EQ(summary["counts"]["done"], 4);
+  EXPECT_NE(merged.output.find("{\"handrig_batch\":1,\"event\":\"merge\",\"shard\":\"all/2\",\"done\":4,"), std::string::npos)
+      << merged.output;
   // A missing shard is a clear error.
   fs::remove(out / "summary-shard-1-of-2.json");
   const CommandRun incomplete = Handrig("-q batch --merge -o " + out.string());

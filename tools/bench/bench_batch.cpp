@@ -61,7 +61,8 @@ int main(int argc, char** argv) {
     const fs::path out = dir / ("out-" + mode);
     fs::remove_all(out);
     std::string cmd = handrig + " -q batch " + (dir / "scans").string() + " -o " + out.string() + " --jobs " +
-                      std::to_string(jobs) + (figures ? "" : " --no-figures") + (mode == "sequential" ? " --sequential" : "");
+                      std::to_string(jobs) + (figures ? "" : " --no-figures") + (mode == "sequential" ? " --sequential" : "") +
+                      " >/dev/null";  // its JSON lines; the summaries say it all
     if (Shell(cmd) != 0) {
       std::fprintf(stderr, "bench_batch: %s failed\n", cmd.c_str());
       return 1;

@@ -15,6 +15,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <condition_variable>
 #include <cstdio>
 #include <deque>
@@ -171,13 +172,33 @@ std::string Clock2(double seconds) {
   return text;
 }
 
-// Scans done, rate and time left: a bar redrawn in place on a terminal, plain lines otherwise.
+// One JSON object per line on stdout, for schedulers' logs and scripts (docs/batch.md): every
+// line starts with {"handrig_batch":1,"event": so `grep '^{"handrig_batch"'` picks them out of
+// a log that also holds stderr. Printed whatever -q says (-q quiets the human lines on stderr).
+void PrintEvent(const nlohmann::ordered_json& event) {
+  const std::string line = event.dump() + "\n";
+  std::fwrite(line.data(), 1, line.size(), stdout);
+  std::fflush(stdout);
+}
+
+nlohmann::ordered_json ScanEvent(const std::string& shard, size_t n, size_t total, const Row& row) {
+  return {{"handrig_batch", 1}, {"event", "scan"}, {"shard", shard}, {"n", n}, {"of", total},
+          {"name", io::ValidUtf8(row.name)}, {"status", row.status}, {"reason", io::ValidUtf8(row.reason)},
+          {"seconds", std::round(row.scan_s * 1000) / 1000}};
+}
+
+// Scans done, rate and time left: a bar redrawn in place on a terminal, plain lines otherwise;
+// and each scan's JSON line on stdout.
 class Progress {
  public:
-  Progress(size_t total, bool quiet) : total_(total), tty_(isatty(STDERR_FILENO) && !quiet), quiet_(quiet) {}
+  Progress(size_t total, bool quiet, std::string shard)
+      : total_(total), tty_(isatty(STDERR_FILENO) && !quiet), quiet_(quiet), shard_(std::move(shard)) {}
   void Finished(const Row& row) {
     std::lock_guard lock(mutex_);
     ++finished_;
+    // On a terminal the bar's line is cleared first, so the JSON line does not land inside it.
+    if (tty_ && isatty(STDOUT_FILENO)) std::fputs("\r\033[K", stderr);
+    PrintEvent(ScanEvent(shard_, finished_, total_, row));
     if (row.status == "done" || row.status == "failed") {
       ++processed_;
       busy_s_ = std::chrono::duration<double>(Clock::now() - start_).count();
@@ -207,6 +228,7 @@ class Progress {
  private:
   size_t total_, finished_ = 0, processed_ = 0;
   bool tty_, quiet_;
+  std::string shard_;
   double busy_s_ = 0;
   Clock::time_point start_ = Clock::now();
   std::mutex mutex_;
@@ -304,6 +326,15 @@ void WriteSummary(const fs::path& out, const std::string& stem, json summary) {
   WriteText(out / (stem + ".json"), summary.dump(1) + "\n");
 }
 
+// The last line of a run (event "end") or of --merge (event "merge"): counts and exit status.
+nlohmann::ordered_json EndEvent(const char* event, const std::string& shard, const json& counts, double wall_s, int exit_status,
+                                const fs::path& summary) {
+  return {{"handrig_batch", 1}, {"event", event}, {"shard", shard},
+          {"done", counts["done"]}, {"skipped", counts["skipped"]}, {"failed", counts["failed"]},
+          {"interrupted", counts["interrupted"]}, {"wall_s", std::round(wall_s * 1000) / 1000},
+          {"exit_status", exit_status}, {"summary", io::ValidUtf8(summary.string())}};
+}
+
 int Merge(const BatchOptions& o) {
   std::map<uint32_t, json> shards;
   uint32_t count = 0;
@@ -345,7 +376,9 @@ int Merge(const BatchOptions& o) {
                summary["counts"]["done"].get<int>(), summary["counts"]["skipped"].get<int>(),
                summary["counts"]["failed"].get<int>(), summary["counts"]["interrupted"].get<int>(),
                (fs::path(o.out) / "summary.json").string());
-  return ExitStatus(rows);
+  const int status = ExitStatus(rows);
+  PrintEvent(EndEvent("merge", "all/" + std::to_string(count), summary["counts"], wall, status, fs::path(o.out) / "summary.json"));
+  return status;
 }
 
 void RecordDone(Row& row, const RigResult& result, const fs::path& report_path) {
@@ -375,7 +408,8 @@ int RunBatch(const BatchOptions& o, Globals& globals) {
     rows[i].name = scans[i].name;
     rows[i].scan = scans[i].path.string();
   }
-  Progress progress(scans.size(), globals.quiet);
+  const std::string shard_text = std::to_string(shard) + "/" + std::to_string(shard_count);
+  Progress progress(scans.size(), globals.quiet, shard_text);
   std::mutex rows_mutex;
   auto finish = [&](size_t i, const Item* item) {
     std::lock_guard lock(rows_mutex);
@@ -513,7 +547,15 @@ int RunBatch(const BatchOptions& o, Globals& globals) {
   for (const Row& r : rows) {
     if (r.status == "failed") spdlog::error("{}: {}", io::TerminalSafe(r.name), io::TerminalSafe(r.reason));
   }
-  return ExitStatus(row_json);
+  // Scans a signal kept from starting get their line too: every scan of the shard has one.
+  size_t n = 0;
+  for (const Row& r : rows) n += r.status != "interrupted";
+  for (const Row& r : rows) {
+    if (r.status == "interrupted") PrintEvent(ScanEvent(shard_text, ++n, rows.size(), r));
+  }
+  const int status = ExitStatus(row_json);
+  PrintEvent(EndEvent("end", shard_text, counts, wall, status, fs::path(o.out) / (stem + ".json")));
+  return status;
 }
 
 }  // namespace
