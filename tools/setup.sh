@@ -26,6 +26,9 @@ packages+=(assimp-utils assimp-testmodels)
 # SocketCAN on a real kernel for the `uml` tests: User-Mode Linux (a 6.1 kernel with vcan and
 # vxcan modules, run as an ordinary process) and insmod to load them.
 packages+=(user-mode-linux kmod)
+# Scale-out tests (label `scaleout`): a one-node Slurm cluster started by the test itself (its own
+# munged, slurmctld and slurmd as the current user) and GNU parallel, running docs/batch.md.
+packages+=(slurmctld slurmd slurm-client munge parallel)
 # Text in the figures' PNGs (cairo's "sans" face).
 packages+=(fonts-dejavu-core)
 # Node.js may come from outside Debian (e.g. NodeSource): only ask apt when it is missing.
@@ -40,7 +43,19 @@ if [ "${#missing[@]}" -gt 0 ]; then
   echo "setup: installing ${missing[*]}"
   SUDO=""; [ "$(id -u)" -eq 0 ] || SUDO="sudo"
   $SUDO apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+  # The tests start their own daemons; the system's munge and slurm services must not be started
+  # by the packages' install scripts (they would run, or fail, with Debian's default config).
+  # invoke-rc.d asks policy-rc.d, under systemd as well; an existing policy (Docker's) is kept.
+  policy=""
+  if [ ! -e /usr/sbin/policy-rc.d ]; then
+    policy=/usr/sbin/policy-rc.d
+    printf '#!/bin/sh\ncase "$1" in munge|slurmd|slurmctld) exit 101 ;; esac\nexit 0\n' | $SUDO tee "$policy" >/dev/null
+    $SUDO chmod 755 "$policy"
+  fi
+  status=0
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" || status=$?
+  if [ -n "$policy" ]; then $SUDO rm -f "$policy"; fi
+  [ "$status" -eq 0 ] || exit "$status"
 else
   echo "setup: all apt packages present"
 fi
