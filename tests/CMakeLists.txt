@@ -67,6 +67,15 @@ endif()
 add_dependencies(can_uml_test handrig can_socketcan_test)
 # RUN_SERIAL: the play test compares latencies, which another guest or build beside it would skew.
 gtest_discover_tests(can_uml_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS uml TIMEOUT 120 RUN_SERIAL TRUE)
+# Scale-out on real schedulers (tests/scaleout, label `scaleout`): docs/batch.md's Slurm job array
+# on a one-node cluster the test starts itself, and its GNU parallel command. They skip with the
+# reason (exit 77) where the packages are missing; CI sets HANDRIG_REQUIRE_SCALEOUT=1 to fail
+# instead. RUN_SERIAL: they print timings against one `handrig batch` and use both cores.
+foreach(scaleout slurm gnu_parallel)
+  add_test(NAME scaleout_${scaleout}
+           COMMAND ${PROJECT_SOURCE_DIR}/tests/scaleout/${scaleout}_test.sh $<TARGET_FILE:handrig> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(scaleout_${scaleout} PROPERTIES LABELS scaleout TIMEOUT 180 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+endforeach()
 handrig_test(kinematics_test SOURCES kinematics_test.cpp LIBS handrig_kinematics)
 handrig_test(can_sim_test SOURCES can_sim_test.cpp LIBS handrig_sim handrig_io_can)
 handrig_test(can_cli_test SOURCES can_cli_test.cpp LIBS nlohmann_json::nlohmann_json)
