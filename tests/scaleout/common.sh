@@ -51,6 +51,12 @@ generate_scans() {
   done
 }
 
+# One scan through `handrig batch` before anything is timed: Mesa's shader cache (in $HOME) is
+# then as warm for the single run as for the shards after it.
+warm_up() {
+  "$HANDRIG" -q batch "$1" -o "$2" --no-figures >/dev/null 2>&1 || fail "handrig batch (warm-up) failed"
+}
+
 # FNV-1a of a name modulo N, as `handrig batch --shard` computes it (bash integers wrap like
 # uint64_t; the modulo is taken as unsigned).
 shard_of() {

@@ -26,6 +26,9 @@ export HOME="$T"                           # parallel keeps its state (~/.parall
 generate_scans scans
 scans=(s1 s2 s3 s4)
 
+mkdir warm
+cp scans/s1.ply warm/
+warm_up warm warm-out
 t="$(now)"
 handrig -q batch scans/ -o single/ --no-figures >/dev/null || fail "one handrig batch failed"
 single_s="$(seconds_since "$t")"

@@ -162,6 +162,9 @@ generate_scans "$T/study/scans"
 scans=(s1 s2 s3 s4)
 
 # --- A: the study, timed against one handrig batch -------------------------------------------
+mkdir -p "$T/warm"
+cp "$T/study/scans/s1.ply" "$T/warm/"
+warm_up "$T/warm" "$T/warm-out"
 t="$(now)"
 "$HANDRIG" -q batch "$T/study/scans" -o "$T/single" --jobs 2 >/dev/null || fail "one handrig batch failed"
 single_s="$(seconds_since "$t")"
