@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <random>
 #include <set>
 #include <string>
@@ -206,6 +207,35 @@ TEST_F(CliBatch, StdoutHasAJsonLinePerScanAndAnEndLine) {
     EXPECT_EQ(end["exit_status"], 1);
     EXPECT_EQ(end["summary"], (out / "summary.json").string());
   }
+}
+
+// SIGTERM (what scancel sends) once the first scan is complete: the scan in flight finishes,
+// no new one starts, every scan still gets its line ("interrupted" for those not started) and
+// the end line says 130, the exit status.
+TEST_F(CliBatch, ATerminatedBatchSaysWhichScansItDidNotStart) {
+  const fs::path good = dir_ / "good", out = dir_ / "terminated";
+  fs::remove_all(out);
+  const CommandRun r = Shell("(" + Bin() + " -q batch " + good.string() + " --no-figures --sequential -o " + out.string() +
+                             " >" + (dir_ / "terminated.log").string() + " 2>/dev/null & pid=$!; for i in $(seq 1 2400); do " +
+                             "ls " + out.string() + "/*.json >/dev/null 2>&1 && break; sleep 0.02; done; " +
+                             "kill -TERM $pid; wait $pid; echo status=$?)");
+  ASSERT_NE(r.output.find("status=130"), std::string::npos) << r.output;
+  std::ifstream log(dir_ / "terminated.log");
+  const std::vector<json> lines = JsonLines(std::string(std::istreambuf_iterator<char>(log), {}));
+  ASSERT_EQ(lines.size(), 5u);
+  std::map<std::string, int> statuses;
+  for (size_t i = 0; i < 4; ++i) {
+    EXPECT_EQ(lines[i]["event"], "scan");
+    EXPECT_EQ(lines[i]["n"], i + 1);
+    ++statuses[lines[i]["status"]];
+  }
+  EXPECT_GE(statuses["done"], 1);
+  EXPECT_GE(statuses["interrupted"], 1) << "the test needs the signal before the last scan starts";
+  EXPECT_EQ(statuses["done"] + statuses["interrupted"], 4);
+  EXPECT_EQ(lines[4]["event"], "end");
+  EXPECT_EQ(lines[4]["exit_status"], 130);
+  EXPECT_EQ(lines[4]["interrupted"], statuses["interrupted"]);
+  EXPECT_EQ(Statuses(ReadJson(out / "summary.json")).size(), 4u);
 }
 
 TEST_F(CliBatch, TwoShardsCoverEveryScanOnceAndMerge) {
