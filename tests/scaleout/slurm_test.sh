@@ -5,11 +5,11 @@
 # folder; every daemon is stopped by its PID at the end, also on failure.
 #   A  4 scans, 2 shards, merge behind --dependency=afterany: each scan done exactly once, the
 #      merged summary complete; timed against the same study as one `handrig batch`.
-#   B  3 more scans (a sphere that must fail, a small and a large hand) in the same study; the
-#      large one's shard is cancelled with scancel mid-run once the small one is complete, then
-#      requeued: it resumes without redoing the small one (nor phase A's scans), the sphere is
-#      failed with its reason in the merged summary, and its shard's exit status is 1 (so an
-#      afterok dependency would not fire: docs/batch.md).
+#   B  6 more scans in the same study: a sphere that must fail, and 5 hands in one shard (a small
+#      one, a large one, 3 small ones). That shard is cancelled with scancel once its first scan
+#      is complete, then requeued: it resumes without redoing the scans complete before (nor
+#      phase A's) and does the others; the sphere is failed with its reason in the merged
+#      summary, and its shard's exit status is 1 (so afterok would not fire: docs/batch.md).
 # Usage: slurm_test.sh HANDRIG_BIN SOURCE_DIR   (exit 77: skipped, the reason printed)
 set -euo pipefail
 HANDRIG="$(realpath "$1")"
