@@ -23,25 +23,27 @@ layout(push_constant) uniform Push {
 } pc;
 
 shared uint group_seeds[8];
+shared Bone sb[MAX_BONES];
 uint lane_seeds[8] = uint[8](0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u);
 
 void Vertex(vec3 p, uint i) {
   if (i >= pc.count) return;
   float best = 3.0e38;
   uint nearest = 0u;
-  float d2_of[MAX_BONES];
   for (uint b = 0u; b < pc.bone_count; ++b) {
-    d2_of[b] = SegmentDistance2(p, bones[b]);
-    const bool closer = d2_of[b] < best;
-    best = closer ? d2_of[b] : best;
+    const float d2 = SegmentDistance2(p, sb[b]);
+    const bool closer = d2 < best;
+    best = closer ? d2 : best;
     nearest = closer ? b : nearest;
   }
   float conflict = 3.0e38;
-  const uint mask = bones[nearest].info.z;
-  for (uint b = 0u; b < pc.bone_count; ++b) conflict = ((mask >> b) & 1u) != 0u ? min(conflict, d2_of[b]) : conflict;
+  const uint mask = sb[nearest].info.z;
+  for (uint b = 0u; b < pc.bone_count; ++b) {
+    if (((mask >> b) & 1u) != 0u) conflict = min(conflict, SegmentDistance2(p, sb[b]));
+  }
   precise const float limit = pc.margin2 * best;
   const bool seed = pc.connectivity != 0u && conflict > limit;
-  const uint g = bones[nearest].info.y;
+  const uint g = sb[nearest].info.y;
   uvec4 d = uvec4(0xffffffffu);
   const uint cleared = ~(0xffffu << (16u * (g & 1u)));
   d.x = seed && g < 2u ? d.x & cleared : d.x;
@@ -54,6 +56,7 @@ void Vertex(vec3 p, uint i) {
 
 void main() {
   if (gl_LocalInvocationID.x < 8u) group_seeds[gl_LocalInvocationID.x] = 0u;
+  if (gl_LocalInvocationID.x < pc.bone_count) sb[gl_LocalInvocationID.x] = bones[gl_LocalInvocationID.x];
   barrier();
   for (uint st = 0u; st < pc.walk.steps; ++st) {
     const uint k = QUAD_INDEX(pc.walk, st);

@@ -26,12 +26,13 @@ layout(push_constant) uniform Push {
 } pc;
 
 shared uint group_fallback;
+shared Bone sb[MAX_BONES];  // uniform reads from shared memory: far cheaper than from the SSBO on lavapipe
 uint lane_fallback = 0u;
 
 // Effective distance and fade of bone b.
 void Effective(vec3 p, uvec4 d, uint b, bool fallback, out float e, out float fade) {
-  precise const float dist_b = sqrt(SegmentDistance2(p, bones[b]));
-  const uint g = GroupDistance(d, bones[b].info.y);
+  precise const float dist_b = sqrt(SegmentDistance2(p, sb[b]));
+  const uint g = GroupDistance(d, sb[b].info.y);
   const bool conn = pc.connectivity != 0u && !fallback;
   const bool reached = !conn || g != UNREACHED;
   const float gd = float(g);
@@ -42,28 +43,31 @@ void Effective(vec3 p, uvec4 d, uint b, bool fallback, out float e, out float fa
   fade = !conn ? 1.0 : reached ? f : 0.0;
 }
 
+// No per-bone arrays: a dynamically indexed array lives in memory on lavapipe, so the
+// effective distances are computed again in the kernel loop (the same operations, the same bits).
 void Vertex(vec3 p, uint i) {
   if (i >= pc.count) return;
   const uint v = pc.first + i;
   const uvec4 d = dist[v];
-  float e_of[MAX_BONES], fade_of[MAX_BONES];
   float e_min = 3.0e38;
   uint nearest = 0u;
   bool any_reached = false;
   for (uint b = 0u; b < pc.bone_count; ++b) {
-    Effective(p, d, b, false, e_of[b], fade_of[b]);
-    const bool reached = pc.connectivity == 0u || GroupDistance(d, bones[b].info.y) != UNREACHED;
-    const bool take = reached && e_of[b] < e_min;
+    float e, fade;
+    Effective(p, d, b, false, e, fade);
+    const bool reached = pc.connectivity == 0u || GroupDistance(d, sb[b].info.y) != UNREACHED;
+    const bool take = reached && e < e_min;
     any_reached = any_reached || reached;
-    e_min = take ? e_of[b] : e_min;
+    e_min = take ? e : e_min;
     nearest = take ? b : nearest;
   }
   const bool fallback = !any_reached;
   if (fallback) {
     for (uint b = 0u; b < pc.bone_count; ++b) {
-      Effective(p, d, b, true, e_of[b], fade_of[b]);
-      const bool take = e_of[b] < e_min;
-      e_min = take ? e_of[b] : e_min;
+      float e, fade;
+      Effective(p, d, b, true, e, fade);
+      const bool take = e < e_min;
+      e_min = take ? e : e_min;
       nearest = take ? b : nearest;
     }
     lane_fallback += 1u;
@@ -71,20 +75,23 @@ void Vertex(vec3 p, uint i) {
   float tw[4] = float[4](0.0, 0.0, 0.0, 0.0);
   uint tj[4] = uint[4](NO_JOINT, NO_JOINT, NO_JOINT, NO_JOINT);
   for (uint b = 0u; b < pc.bone_count; ++b) {
-    precise const float x = (e_of[b] - e_min) * bones[b].start_inv_width.w;
+    float e, fade;
+    Effective(p, d, b, fallback, e, fade);
+    precise const float x = (e - e_min) * sb[b].start_inv_width.w;
     precise const float kx = ((1.0 - x) * (1.0 - x)) * (1.0 + 2.0 * x);
-    precise const float k = (x < 1.0 ? kx : 0.0) * fade_of[b];
-    Insert4(k, bones[b].info.x, tw, tj);
+    precise const float k = (x < 1.0 ? kx : 0.0) * fade;
+    Insert4(k, sb[b].info.x, tw, tj);
   }
   if (!(tw[0] > 0.0)) {
     tw[0] = 1.0;
-    tj[0] = bones[nearest].info.x;
+    tj[0] = sb[nearest].info.x;
   }
   state[v] = Normalised(tw, tj);
 }
 
 void main() {
   if (gl_LocalInvocationID.x == 0u) group_fallback = 0u;
+  if (gl_LocalInvocationID.x < pc.bone_count) sb[gl_LocalInvocationID.x] = bones[gl_LocalInvocationID.x];
   barrier();
   for (uint st = 0u; st < pc.walk.steps; ++st) {
     const uint k = QUAD_INDEX(pc.walk, st);

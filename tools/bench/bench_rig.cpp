@@ -1,6 +1,6 @@
 // bench_rig: the rig's stages on generated hands, GPU pass against the CPU reference (2 threads)
 // on the same data in the same run. Prints Markdown tables.
-//   bench_rig [VERTICES...] [--repeat N] [--threads N] [--playback N]
+//   bench_rig [VERTICES...] [--repeat N] [--threads N] [--playback N] [--weights-only]
 // Defaults: 100000 and 1000000 vertices, median of 3 runs, 2 CPU threads, playback mesh of 100000.
 #include <algorithm>
 #include <chrono>
@@ -62,10 +62,12 @@ int main(int argc, char** argv) {
   int repeat = 3;
   unsigned threads = 2;
   size_t playback = 100'000;
+  bool weights_only = false;
   app.add_option("vertices", sizes, "vertex counts of the generated hands (default 100000 1000000)");
   app.add_option("--repeat", repeat, "runs per measurement (median)")->check(CLI::Range(1, 50));
   app.add_option("--threads", threads, "CPU reference threads")->check(CLI::Range(1, 64));
   app.add_option("--playback", playback, "playback mesh target vertices");
+  app.add_flag("--weights-only", weights_only, "only the skin weights (no RigHand end to end, no simplification)");
   CLI11_PARSE(app, argc, argv);
   if (sizes.empty()) sizes = {100'000, 1'000'000};
 
@@ -132,6 +134,10 @@ int main(int argc, char** argv) {
     rig.layout = io::SkeletonLayout::WebXR;
     rig.threads = threads;
     rig.playback_vertices = playback < n * 9 / 10 ? playback : 0;
+    if (weights_only) {
+      rows.push_back(row);
+      continue;
+    }
     row.rig_gpu_ms = MedianMs(repeat, [&] { RigHand(&ctx, hand.mesh, *hand.truth, rig); });
     row.rig_cpu_ms = MedianMs(repeat, [&] { RigHand(nullptr, hand.mesh, *hand.truth, rig); });
     if (playback < n * 9 / 10) {
