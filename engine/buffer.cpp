@@ -114,7 +114,7 @@ StorageBuffer::StorageBuffer(Context& ctx, VkDeviceSize size, HostAccess access,
     : size_(size), access_(access) {
   const VkBufferUsageFlags usage =
       VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT |
-      VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+      VK_BUFFER_USAGE_TRANSFER_DST_BIT | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT;
   device_ = Buffer(ctx, size, usage, MemoryKind::Device);
   if (access != HostAccess::None && (!device_.mapped() || force_staging)) {
     const MemoryKind kind = access == HostAccess::Write ? MemoryKind::HostUpload : MemoryKind::HostReadback;

@@ -79,6 +79,26 @@ void Sequence::Begin() {
 
 void Sequence::Dispatch(const ComputePipeline& pipeline, std::initializer_list<BufferRange> buffers, const void* push,
                         uint32_t push_bytes, uint32_t gx, uint32_t gy, uint32_t gz) {
+  const auto& info = ctx_.info();
+  if (gx == 0 || gx > info.max_workgroup_count_x) {
+    throw VulkanError("pipeline '" + pipeline.name() + "': workgroup count " + std::to_string(gx) +
+                      " outside the device limit");
+  }
+  Bind(pipeline, buffers, push, push_bytes);
+  vkCmdDispatch(cmd_, gx, gy, gz);
+}
+
+void Sequence::DispatchIndirect(const ComputePipeline& pipeline, std::initializer_list<BufferRange> buffers,
+                                const void* push, uint32_t push_bytes, const StorageBuffer& args, VkDeviceSize offset) {
+  if (offset % 4 != 0 || offset + 12 > args.size()) {
+    throw VulkanError("pipeline '" + pipeline.name() + "': indirect arguments outside their buffer or misaligned");
+  }
+  Bind(pipeline, buffers, push, push_bytes);
+  vkCmdDispatchIndirect(cmd_, args.handle(), offset);
+}
+
+void Sequence::Bind(const ComputePipeline& pipeline, std::initializer_list<BufferRange> buffers, const void* push,
+                    uint32_t push_bytes) {
   if (!recording_) throw VulkanError("Sequence::Dispatch outside Begin/End");
   if (buffers.size() != pipeline.storage_buffers()) {
     throw VulkanError("pipeline '" + pipeline.name() + "' expects " + std::to_string(pipeline.storage_buffers()) +
@@ -89,10 +109,6 @@ void Sequence::Dispatch(const ComputePipeline& pipeline, std::initializer_list<B
                       " push-constant bytes, got " + std::to_string(push_bytes));
   }
   const auto& info = ctx_.info();
-  if (gx == 0 || gx > info.max_workgroup_count_x) {
-    throw VulkanError("pipeline '" + pipeline.name() + "': workgroup count " + std::to_string(gx) +
-                      " outside the device limit");
-  }
   if (dispatches_ >= max_dispatches_) throw VulkanError("Sequence: too many dispatches in one recording");
   ++dispatches_;
 
@@ -139,12 +155,13 @@ void Sequence::Dispatch(const ComputePipeline& pipeline, std::initializer_list<B
   vkCmdBindPipeline(cmd_, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline.handle());
   if (set) vkCmdBindDescriptorSets(cmd_, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline.layout(), 0, 1, &set, 0, nullptr);
   if (push_bytes) vkCmdPushConstants(cmd_, pipeline.layout(), VK_SHADER_STAGE_COMPUTE_BIT, 0, push_bytes, push);
-  vkCmdDispatch(cmd_, gx, gy, gz);
 }
 
 void Sequence::Barrier() {
+  // Also to the indirect-command stage: a dispatch's arguments may be an earlier command's output.
   MemoryBarrier(cmd_, kComputeTransferStages, VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT,
-                kComputeTransferStages, kComputeTransferAccess);
+                kComputeTransferStages | VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT,
+                kComputeTransferAccess | VK_ACCESS_INDIRECT_COMMAND_READ_BIT);
 }
 
 void Sequence::Fill(const StorageBuffer& buffer, uint32_t value, VkDeviceSize offset, VkDeviceSize size) {

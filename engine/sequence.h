@@ -51,6 +51,15 @@ class Sequence {
                 uint32_t groups_x, uint32_t groups_y = 1, uint32_t groups_z = 1) {
     Dispatch(pipeline, buffers, &push, sizeof(Push), groups_x, groups_y, groups_z);
   }
+  // Workgroup counts (3 x uint32) read by the device from `args` at `offset` when the dispatch
+  // runs, e.g. written by an earlier dispatch (then call Barrier between them).
+  void DispatchIndirect(const ComputePipeline& pipeline, std::initializer_list<BufferRange> buffers, const void* push,
+                        uint32_t push_bytes, const StorageBuffer& args, VkDeviceSize offset);
+  template <class Push>
+  void DispatchIndirect(const ComputePipeline& pipeline, std::initializer_list<BufferRange> buffers, const Push& push,
+                        const StorageBuffer& args, VkDeviceSize offset) {
+    DispatchIndirect(pipeline, buffers, &push, sizeof(Push), args, offset);
+  }
   // Makes earlier compute and transfer writes visible to later compute and transfer commands.
   void Barrier();
   // Fills `size` bytes at `offset` with a 32-bit pattern (then call Barrier before use).
@@ -79,6 +88,8 @@ class Sequence {
   bool recording() const { return recording_; }
 
  private:
+  void Bind(const ComputePipeline& pipeline, std::initializer_list<BufferRange> buffers, const void* push,
+            uint32_t push_bytes);
   void RecordTimestamp();
   Context& ctx_;
   VkCommandPool pool_ = VK_NULL_HANDLE;

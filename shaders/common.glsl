@@ -24,6 +24,17 @@ float floatFromOrdered(uint o) {
     v[3] = qc_.yzw;                                                           \
   }
 
+// The same from a uniform texel buffer (rgba32f) of the positions.
+#define LOAD_QUAD_TEXELS(view, k, v)                                          \
+  {                                                                           \
+    const vec4 qa_ = texelFetch(view, int(3u * (k))), qb_ = texelFetch(view, int(3u * (k) + 1u)), \
+               qc_ = texelFetch(view, int(3u * (k) + 2u));                   \
+    v[0] = qa_.xyz;                                                           \
+    v[1] = vec3(qa_.w, qb_.xy);                                               \
+    v[2] = vec3(qb_.zw, qc_.x);                                               \
+    v[3] = qc_.yzw;                                                           \
+  }
+
 // How a workgroup walks its quads: quad = group_base + lane * lane_stride + step * step_stride for
 // step < steps. GPUs use lane_stride 1 (neighbouring lanes read neighbouring memory); CPU devices
 // (lavapipe) use contiguous runs per lane, which keeps each lane's bins coherent.

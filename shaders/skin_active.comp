@@ -1,11 +1,16 @@
 #version 450
 // Skin weights, step 2 bookkeeping: lists the blocks of 256 vertices the next relaxation sweep
-// must visit: those that changed in the previous sweep and their neighbours in the block graph
-// (every block on the first sweep). Blocks elsewhere cannot change, so they are skipped.
+// must visit: those that changed in the previous sweep and their neighbours in the block graph.
+// On the first sweep: every block except those whose vertices all carry the same seed code as
+// every vertex of the neighbouring blocks (all seeds of one group, or all seeds of none): there
+// every neighbour's distances plus an edge are no shorter than a vertex's own. Blocks elsewhere
+// cannot change, so they are skipped. The list length is the x of the relaxation's indirect
+// dispatch.
 layout(local_size_x = 256) in;
 
 layout(std430, binding = 0) readonly buffer BlockGraph { uint block_graph[]; };  // rows (blocks + 1), then neighbour blocks
-layout(std430, binding = 1) buffer Blocks { uint blocks[]; };                    // changed flags (2 x blocks), active lists, list lengths
+layout(std430, binding = 1) buffer Blocks { uint blocks[]; };                    // changed flags (2 x blocks), active lists, seed codes
+layout(std430, binding = 2) buffer Args { uint args[]; };                        // per chunk: indirect workgroup counts
 
 layout(push_constant) uniform Push {
   uint block_first;   // this chunk's first block
@@ -14,17 +19,27 @@ layout(push_constant) uniform Push {
   uint all;           // 1: every block (first sweep)
   uint changed_in;    // offset of the previous sweep's changed flags in Blocks
   uint list_offset;   // offset of this chunk's active list
-  uint length_index;  // index of its length
+  uint length_index;  // index of its length in Args (x of the relaxation's indirect workgroup counts)
+  uint mask_offset;   // offset of the per-block seed codes (skin_seed)
 } pc;
 
 void main() {
   const uint i = gl_GlobalInvocationID.x;
   if (i >= pc.block_count) return;
   const uint b = pc.block_first + i;
-  bool visit = pc.all != 0u || blocks[pc.changed_in + b] != 0u;
   const uint r1 = block_graph[b + 1u];
-  for (uint r = block_graph[b]; r < r1 && !visit; ++r) {
-    visit = blocks[pc.changed_in + block_graph[pc.block_total + 1u + r]] != 0u;
+  bool visit;
+  if (pc.all != 0u) {
+    const uint codes = blocks[pc.mask_offset + b];
+    visit = bitCount(codes) != 1;
+    for (uint r = block_graph[b]; r < r1 && !visit; ++r) {
+      visit = blocks[pc.mask_offset + block_graph[pc.block_total + 1u + r]] != codes;
+    }
+  } else {
+    visit = blocks[pc.changed_in + b] != 0u;
+    for (uint r = block_graph[b]; r < r1 && !visit; ++r) {
+      visit = blocks[pc.changed_in + block_graph[pc.block_total + 1u + r]] != 0u;
+    }
   }
-  if (visit) blocks[pc.list_offset + atomicAdd(blocks[pc.length_index], 1u)] = b;
+  if (visit) blocks[pc.list_offset + atomicAdd(args[pc.length_index], 1u)] = b;
 }

@@ -13,6 +13,12 @@ struct Bone {
   uvec4 info;            // x skin joint, y group, z contact mask (bones of other fingers that can touch), w 0
 };
 
+// Bones as uniform texel buffers (3 texels each: start_inv_width, ab_inv_len2 as rgba32f through
+// bone_f, info as rgba32ui through bone_u, views of the same buffer): a texel fetch is one vector
+// per lane on lavapipe, where a storage or shared load of the same bone goes lane by lane.
+#define BONE_AT(b) \
+  Bone(texelFetch(bone_f, int(3u * (b))), texelFetch(bone_f, int(3u * (b) + 1u)), texelFetch(bone_u, int(3u * (b) + 2u)))
+
 float SegmentDistance2(vec3 p, Bone b) {
   precise const vec3 ap = p - b.start_inv_width.xyz;
   precise const float t =

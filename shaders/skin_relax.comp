@@ -9,11 +9,15 @@
 
 layout(local_size_x = 64) in;
 
-layout(std430, binding = 0) readonly buffer Offsets { uint offsets[]; };  // this chunk's rows (count + 1)
-layout(std430, binding = 1) readonly buffer Edges { uvec2 edges[]; };     // neighbour, length; from edge_base
-layout(std430, binding = 2) coherent buffer Distance { uvec4 dist[]; };   // whole mesh, relaxed in place
-layout(std430, binding = 3) buffer Counters { uint counters[]; };         // [flag_index]: blocks that changed
-layout(std430, binding = 4) buffer Blocks { uint blocks[]; };             // changed flags (2 x blocks), active lists, list lengths
+// The graph arrives through uniform texel buffers (one vector per lane on lavapipe, where a
+// storage load goes lane by lane and component by component). The distances cannot: a texel
+// view of the buffer relaxed in place would race with this dispatch's own writes.
+layout(binding = 0) uniform usamplerBuffer offsets;  // this chunk's rows (count + 1), r32ui
+layout(binding = 1) uniform usamplerBuffer edges;    // neighbour, length (rg32ui); from edge_base
+layout(std430, binding = 2) coherent buffer Distance { uvec4 dist[]; };  // whole mesh, relaxed in place
+layout(std430, binding = 3) buffer Counters { uint counters[]; };  // [flag_index]: blocks that changed
+layout(std430, binding = 5) readonly buffer Args { uint args[]; };  // [length_index]: blocks listed (the indirect workgroup count)
+layout(std430, binding = 4) buffer Blocks { uint blocks[]; };  // changed flags (2 x blocks), active lists, seed codes
 
 layout(push_constant) uniform Push {
   uint count;         // vertices in this chunk
@@ -23,7 +27,7 @@ layout(push_constant) uniform Push {
   uint flag_index;    // counter to bump when a block changed
   uint changed_out;   // offset of this sweep's changed flags in Blocks
   uint list_offset;   // offset of this chunk's active list in Blocks
-  uint length_index;  // index of its length in Blocks
+  uint length_index;  // index of its length in Args
 } pc;
 
 #define INNER_SWEEPS 16u
@@ -43,9 +47,9 @@ void Relax(uint i) {
   const uint v = pc.first + i;
   const uvec4 own = dist[v];
   uvec4 best = own;
-  const uint e1 = offsets[i + 1u];
-  for (uint e = offsets[i]; e < e1; ++e) {
-    const uvec2 nl = edges[e - pc.edge_base];
+  const uint e1 = texelFetch(offsets, int(i + 1u)).x;
+  for (uint e = texelFetch(offsets, int(i)).x; e < e1; ++e) {
+    const uvec2 nl = texelFetch(edges, int(e - pc.edge_base)).xy;
     best = Candidate(best, dist[nl.x], nl.y);
   }
   if (any(notEqual(best, own))) {
@@ -55,7 +59,7 @@ void Relax(uint i) {
 }
 
 void main() {
-  if (gl_WorkGroupID.x >= blocks[pc.length_index]) return;  // uniform: the whole workgroup
+  if (gl_WorkGroupID.x >= args[pc.length_index]) return;  // uniform: the whole workgroup (never, when dispatched indirectly)
   const uint block = blocks[pc.list_offset + gl_WorkGroupID.x];  // global block index
   const uint base = block * 256u - pc.first + 4u * gl_LocalInvocationID.x;
   // Relax the block until it settles (or INNER_SWEEPS): paths inside a block then cost one

@@ -8,10 +8,12 @@
 
 layout(local_size_x = 256) in;
 
-layout(std430, binding = 0) readonly buffer Positions { vec4 pos4[]; };  // this chunk, whole quads
-layout(std430, binding = 1) readonly buffer Bones { Bone bones[]; };
+layout(binding = 0) uniform samplerBuffer positions;  // this chunk, whole quads (rgba32f texels: one vector per lane on lavapipe)
+layout(binding = 1) uniform samplerBuffer bone_f;   // bones (BONE_AT)
+layout(binding = 4) uniform usamplerBuffer bone_u;
 layout(std430, binding = 2) writeonly buffer Distance { uvec4 dist[]; };  // whole mesh: 8 u16 group distances
 layout(std430, binding = 3) buffer Counters { uint counters[]; };        // [0, 8): seeds per group
+layout(std430, binding = 5) buffer Blocks { uint blocks[]; };            // [mask_offset + block]: seed codes present
 
 layout(push_constant) uniform Push {
   QuadWalk walk;
@@ -20,30 +22,31 @@ layout(push_constant) uniform Push {
   uint bone_count;
   uint connectivity;  // 0: no seeds (Euclidean baseline)
   float margin2;      // (1 + ambiguity margin)^2
+  uint mask_offset;   // per block of 256 vertices: bit g set where a vertex seeds group g, bit 8 where one seeds none
 } pc;
 
 shared uint group_seeds[8];
-shared Bone sb[MAX_BONES];
 uint lane_seeds[8] = uint[8](0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u);
 
-void Vertex(vec3 p, uint i) {
-  if (i >= pc.count) return;
+// Returns the vertex's seed code bit (0 past the chunk's end).
+uint Vertex(vec3 p, uint i) {
+  if (i >= pc.count) return 0u;
   float best = 3.0e38;
   uint nearest = 0u;
   for (uint b = 0u; b < pc.bone_count; ++b) {
-    const float d2 = SegmentDistance2(p, sb[b]);
+    const float d2 = SegmentDistance2(p, BONE_AT(b));
     const bool closer = d2 < best;
     best = closer ? d2 : best;
     nearest = closer ? b : nearest;
   }
   float conflict = 3.0e38;
-  const uint mask = sb[nearest].info.z;
+  const uint mask = BONE_AT(nearest).info.z;
   for (uint b = 0u; b < pc.bone_count; ++b) {
-    if (((mask >> b) & 1u) != 0u) conflict = min(conflict, SegmentDistance2(p, sb[b]));
+    if (((mask >> b) & 1u) != 0u) conflict = min(conflict, SegmentDistance2(p, BONE_AT(b)));
   }
   precise const float limit = pc.margin2 * best;
   const bool seed = pc.connectivity != 0u && conflict > limit;
-  const uint g = sb[nearest].info.y;
+  const uint g = BONE_AT(nearest).info.y;
   uvec4 d = uvec4(0xffffffffu);
   const uint cleared = ~(0xffffu << (16u * (g & 1u)));
   d.x = seed && g < 2u ? d.x & cleared : d.x;
@@ -52,21 +55,22 @@ void Vertex(vec3 p, uint i) {
   d.w = seed && g >= 6u ? d.w & cleared : d.w;
   dist[pc.first + i] = d;
   if (seed) lane_seeds[g] += 1u;
+  return seed ? 1u << g : 1u << 8u;
 }
 
 void main() {
   if (gl_LocalInvocationID.x < 8u) group_seeds[gl_LocalInvocationID.x] = 0u;
-  if (gl_LocalInvocationID.x < pc.bone_count) sb[gl_LocalInvocationID.x] = bones[gl_LocalInvocationID.x];
   barrier();
   for (uint st = 0u; st < pc.walk.steps; ++st) {
     const uint k = QUAD_INDEX(pc.walk, st);
     if (k >= pc.walk.quads) break;
     vec3 v[4];
-    LOAD_QUAD(pos4, k, v);
-    Vertex(v[0], 4u * k);
-    Vertex(v[1], 4u * k + 1u);
-    Vertex(v[2], 4u * k + 2u);
-    Vertex(v[3], 4u * k + 3u);
+    LOAD_QUAD_TEXELS(positions, k, v);
+    const uint codes = Vertex(v[0], 4u * k) | Vertex(v[1], 4u * k + 1u) | Vertex(v[2], 4u * k + 2u) | Vertex(v[3], 4u * k + 3u);
+    // A quad lies in one block (chunks start on block boundaries); most blocks hold one code,
+    // so the atomic is rarely needed.
+    const uint slot = pc.mask_offset + (pc.first + 4u * k) / 256u;
+    if (pc.connectivity != 0u && (blocks[slot] & codes) != codes) atomicOr(blocks[slot], codes);
   }
   for (uint g = 0u; g < 8u; ++g) {
     if (lane_seeds[g] != 0u) atomicAdd(group_seeds[g], lane_seeds[g]);

@@ -9,9 +9,11 @@
 
 layout(local_size_x = 256) in;
 
-layout(std430, binding = 0) readonly buffer Offsets { uint offsets[]; };  // this chunk's rows (count + 1)
-layout(std430, binding = 1) readonly buffer Edges { uvec2 edges[]; };     // from edge_base
-layout(std430, binding = 2) readonly buffer StateIn { uvec4 state_in[]; };
+// Inputs are uniform texel buffers: lavapipe fetches a texel as one vector per lane, a storage
+// load lane by lane and component by component (the neighbours' gathers are this pass's cost).
+layout(binding = 0) uniform usamplerBuffer offsets;   // this chunk's rows (count + 1), r32ui
+layout(binding = 1) uniform usamplerBuffer edges;     // neighbour, length (rg32ui), from edge_base
+layout(binding = 2) uniform usamplerBuffer state_in;  // whole mesh, rgba32ui
 layout(std430, binding = 3) writeonly buffer StateOut { uvec4 state_out[]; };
 
 layout(push_constant) uniform Push {
@@ -43,8 +45,8 @@ float JointWeight(uvec4 s, uint j) {
 void Smooth(uint i) {
   if (i >= pc.count) return;
   const uint v = pc.first + i;
-  const uint e0 = offsets[i], e1 = offsets[i + 1u];
-  const uvec4 own = state_in[v];
+  const uint e0 = texelFetch(offsets, int(i)).x, e1 = texelFetch(offsets, int(i + 1u)).x;
+  const uvec4 own = texelFetch(state_in, int(v));
   if (e0 == e1) {
     state_out[v] = own;
     return;
@@ -53,10 +55,10 @@ void Smooth(uint i) {
   uvec4 nb[CACHED];
   uint mask = JointMask(own);
   for (uint k = 0u; k < CACHED; ++k) {
-    nb[k] = k < deg ? state_in[edges[e0 + k - pc.edge_base].x] : uvec4(NO_JOINT * 0x01010101u, 0u, 0u, 0u);
+    nb[k] = k < deg ? texelFetch(state_in, int(texelFetch(edges, int(e0 + k - pc.edge_base)).x)) : uvec4(NO_JOINT * 0x01010101u, 0u, 0u, 0u);
     mask |= JointMask(nb[k]);
   }
-  for (uint e = e0 + CACHED; e < e1; ++e) mask |= JointMask(state_in[edges[e - pc.edge_base].x]);
+  for (uint e = e0 + CACHED; e < e1; ++e) mask |= JointMask(texelFetch(state_in, int(texelFetch(edges, int(e - pc.edge_base)).x)));
   precise const float a_self = 1.0 - pc.alpha;
   precise const float a_nb = pc.alpha / float(deg);
   float tw[4] = float[4](0.0, 0.0, 0.0, 0.0);
@@ -71,7 +73,7 @@ void Smooth(uint i) {
       acc = k < deg ? acc + c : acc;
     }
     for (uint e = e0 + CACHED; e < e1; ++e) {
-      precise const float c = a_nb * JointWeight(state_in[edges[e - pc.edge_base].x], j);
+      precise const float c = a_nb * JointWeight(texelFetch(state_in, int(texelFetch(edges, int(e - pc.edge_base)).x)), j);
       acc = acc + c;
     }
     Insert4(acc, j, tw, tj);

@@ -8,9 +8,10 @@
 
 layout(local_size_x = 256) in;
 
-layout(std430, binding = 0) readonly buffer Positions { vec4 pos4[]; };  // this chunk, whole quads
-layout(std430, binding = 1) readonly buffer Bones { Bone bones[]; };
-layout(std430, binding = 2) readonly buffer Distance { uvec4 dist[]; };  // whole mesh
+layout(binding = 0) uniform samplerBuffer positions;  // this chunk, whole quads (rgba32f texels: one vector per lane on lavapipe)
+layout(binding = 1) uniform samplerBuffer bone_f;   // bones (BONE_AT)
+layout(binding = 5) uniform usamplerBuffer bone_u;
+layout(binding = 2) uniform usamplerBuffer dist;  // whole mesh (rgba32ui)
 layout(std430, binding = 3) writeonly buffer State { uvec4 state[]; };  // whole mesh: influences
 layout(std430, binding = 4) buffer Counters { uint counters[]; };       // [8]: vertices no group reached
 
@@ -26,13 +27,12 @@ layout(push_constant) uniform Push {
 } pc;
 
 shared uint group_fallback;
-shared Bone sb[MAX_BONES];  // uniform reads from shared memory: far cheaper than from the SSBO on lavapipe
 uint lane_fallback = 0u;
 
 // Effective distance and fade of bone b.
 void Effective(vec3 p, uvec4 d, uint b, bool fallback, out float e, out float fade) {
-  precise const float dist_b = sqrt(SegmentDistance2(p, sb[b]));
-  const uint g = GroupDistance(d, sb[b].info.y);
+  precise const float dist_b = sqrt(SegmentDistance2(p, BONE_AT(b)));
+  const uint g = GroupDistance(d, BONE_AT(b).info.y);
   const bool conn = pc.connectivity != 0u && !fallback;
   const bool reached = !conn || g != UNREACHED;
   const float gd = float(g);
@@ -48,14 +48,14 @@ void Effective(vec3 p, uvec4 d, uint b, bool fallback, out float e, out float fa
 void Vertex(vec3 p, uint i) {
   if (i >= pc.count) return;
   const uint v = pc.first + i;
-  const uvec4 d = dist[v];
+  const uvec4 d = texelFetch(dist, int(v));
   float e_min = 3.0e38;
   uint nearest = 0u;
   bool any_reached = false;
   for (uint b = 0u; b < pc.bone_count; ++b) {
     float e, fade;
     Effective(p, d, b, false, e, fade);
-    const bool reached = pc.connectivity == 0u || GroupDistance(d, sb[b].info.y) != UNREACHED;
+    const bool reached = pc.connectivity == 0u || GroupDistance(d, BONE_AT(b).info.y) != UNREACHED;
     const bool take = reached && e < e_min;
     any_reached = any_reached || reached;
     e_min = take ? e : e_min;
@@ -77,27 +77,26 @@ void Vertex(vec3 p, uint i) {
   for (uint b = 0u; b < pc.bone_count; ++b) {
     float e, fade;
     Effective(p, d, b, fallback, e, fade);
-    precise const float x = (e - e_min) * sb[b].start_inv_width.w;
+    precise const float x = (e - e_min) * BONE_AT(b).start_inv_width.w;
     precise const float kx = ((1.0 - x) * (1.0 - x)) * (1.0 + 2.0 * x);
     precise const float k = (x < 1.0 ? kx : 0.0) * fade;
-    Insert4(k, sb[b].info.x, tw, tj);
+    Insert4(k, BONE_AT(b).info.x, tw, tj);
   }
   if (!(tw[0] > 0.0)) {
     tw[0] = 1.0;
-    tj[0] = sb[nearest].info.x;
+    tj[0] = BONE_AT(nearest).info.x;
   }
   state[v] = Normalised(tw, tj);
 }
 
 void main() {
   if (gl_LocalInvocationID.x == 0u) group_fallback = 0u;
-  if (gl_LocalInvocationID.x < pc.bone_count) sb[gl_LocalInvocationID.x] = bones[gl_LocalInvocationID.x];
   barrier();
   for (uint st = 0u; st < pc.walk.steps; ++st) {
     const uint k = QUAD_INDEX(pc.walk, st);
     if (k >= pc.walk.quads) break;
     vec3 v[4];
-    LOAD_QUAD(pos4, k, v);
+    LOAD_QUAD_TEXELS(positions, k, v);
     Vertex(v[0], 4u * k);
     Vertex(v[1], 4u * k + 1u);
     Vertex(v[2], 4u * k + 2u);

@@ -43,6 +43,8 @@ struct SkinWeightsStats {
   bool converged = true;           // the GPU sweeps reached the exact distances
   double seed_ms = 0, distance_ms = 0, weights_ms = 0, smooth_ms = 0;  // per stage (GPU: device time; CPU: wall)
   double upload_ms = 0, download_ms = 0;  // GPU host transfers and their wait (wall)
+  std::vector<double> sweep_ms;           // GPU: device time of each relaxation sweep
+  std::vector<uint32_t> sweep_blocks;     // GPU: blocks of kRelaxBlock vertices each sweep changed
 };
 
 struct SkinWeightsJob {
@@ -90,7 +92,7 @@ class SkinWeightsPass {
   engine::ComputePipeline relax_;
   engine::ComputePipeline weights_;
   engine::ComputePipeline smooth_;
-  engine::StorageBuffer positions_, offsets_, edges_, bones_, distance_, state_[2], flags_, block_graph_, blocks_;
+  engine::StorageBuffer positions_, offsets_, edges_, bones_, distance_, state_[2], flags_, block_graph_, blocks_, args_;
   std::vector<uint32_t> to_new_, to_old_;  // the job's vertex order <-> the spatial order the passes use
   double last_device_ms_ = 0;
 };

@@ -27,9 +27,10 @@ struct SeedPush {
   QuadWalk walk;
   uint32_t count, first, bone_count, connectivity;
   float margin2;
+  uint32_t mask_offset;
 };
 struct ActivePush {
-  uint32_t block_first, block_count, block_total, all, changed_in, list_offset, length_index;
+  uint32_t block_first, block_count, block_total, all, changed_in, list_offset, length_index, mask_offset;
 };
 struct RelaxPush {
   uint32_t count, first, edge_base, reach, flag_index, changed_out, list_offset, length_index;
@@ -44,11 +45,13 @@ struct SmoothPush {
   uint32_t count, first, edge_base;
   float alpha;
 };
-static_assert(sizeof(SeedPush) == 40 && sizeof(ActivePush) == 28 && sizeof(RelaxPush) == 32 && sizeof(WeightsPush) == 48 &&
+static_assert(sizeof(SeedPush) == 44 && sizeof(ActivePush) == 32 && sizeof(RelaxPush) == 32 && sizeof(WeightsPush) == 48 &&
               sizeof(SmoothPush) == 36);
 
-constexpr uint32_t kSweepsPerBatch = 8;
-constexpr uint32_t kSweepCounter = 32;  // counters [32, 40): per sweep of a batch
+// Sweeps recorded per submission: a 1M-vertex hand converges in about 12, and a sweep past
+// convergence costs almost nothing (its indirect dispatches are empty).
+constexpr uint32_t kSweepsPerBatch = 16;
+constexpr uint32_t kSweepCounter = 32;  // counters [32, 48): per sweep of a batch
 constexpr uint32_t kCounters = 64;
 
 // Keeps `buffer` if it is large enough, else allocates `bytes` (large fresh allocations fault in
@@ -64,11 +67,11 @@ void Ensure(engine::Context& ctx, engine::StorageBuffer& buffer, uint64_t bytes,
 
 SkinWeightsPass::SkinWeightsPass(engine::Context& ctx)
     : ctx_(ctx),
-      seed_(ctx, {"skin_seed", shaders::skin_seed_comp(), 4, sizeof(SeedPush), {}}),
-      active_(ctx, {"skin_active", shaders::skin_active_comp(), 2, sizeof(ActivePush), {}}),
-      relax_(ctx, {"skin_relax", shaders::skin_relax_comp(), 5, sizeof(RelaxPush), {}}),
-      weights_(ctx, {"skin_weights", shaders::skin_weights_comp(), 5, sizeof(WeightsPush), {}}),
-      smooth_(ctx, {"skin_smooth", shaders::skin_smooth_comp(), 4, sizeof(SmoothPush), {}}) {}
+      seed_(ctx, {"skin_seed", shaders::skin_seed_comp(), 6, sizeof(SeedPush), {}, 0b010011}),
+      active_(ctx, {"skin_active", shaders::skin_active_comp(), 3, sizeof(ActivePush), {}}),
+      relax_(ctx, {"skin_relax", shaders::skin_relax_comp(), 6, sizeof(RelaxPush), {}, 0b000011}),
+      weights_(ctx, {"skin_weights", shaders::skin_weights_comp(), 6, sizeof(WeightsPush), {}, 0b100111}),
+      smooth_(ctx, {"skin_smooth", shaders::skin_smooth_comp(), 4, sizeof(SmoothPush), {}, 0b0111}) {}
 
 void SkinWeightsPass::Run(const SkinWeightsJob& job) {
   using namespace engine;
@@ -76,7 +79,7 @@ void SkinWeightsPass::Run(const SkinWeightsJob& job) {
   const DeviceInfo& info = ctx_.info();
   const uint32_t n = static_cast<uint32_t>(job.positions.size() / 3);
   const uint64_t padded = PaddedVertexCount(n);
-  if (padded * 16 > info.max_storage_buffer_range) {
+  if (padded * 16 > info.max_storage_buffer_range || padded > info.max_texel_buffer_elements) {
     throw RigError("skin weights: " + std::to_string(n) + " vertices need " + std::to_string(padded * 16) +
                    " bytes in one storage binding; " + info.name + " allows " +
                    std::to_string(info.max_storage_buffer_range) + " (at most " +
@@ -122,14 +125,20 @@ void SkinWeightsPass::Run(const SkinWeightsJob& job) {
   });
   std::memset(pos + 3 * size_t{n}, 0, (padded - n) * 12);
   const std::span<const uint32_t> offsets(off, size_t{n} + 1);
-  const auto chunks = skin_detail::PlanGraphChunks(offsets, info.max_storage_buffer_range,
-                                                   info.min_storage_buffer_offset_alignment, max_chunk_vertices);
+  // Graph rows and edges are bound as storage buffers and as texel views (4-byte texels at the
+  // smallest): each chunk within both limits, its offsets aligned for both.
+  const uint64_t max_range = std::min<uint64_t>(info.max_storage_buffer_range, uint64_t{info.max_texel_buffer_elements} * 4);
+  const uint64_t alignment = std::max(info.min_storage_buffer_offset_alignment, info.min_texel_buffer_offset_alignment);
+  const auto chunks = skin_detail::PlanGraphChunks(offsets, max_range, alignment, max_chunk_vertices);
   std::vector<uint32_t> block_graph;
   if (job.use_connectivity) block_graph = skin_detail::BuildBlockGraph(offsets, {edge, 2 * edges});
   Ensure(ctx_, block_graph_, block_graph.size() * 4, HostAccess::Write);
-  // Blocks: changed flags of two sweeps, the active lists, one list length per chunk.
-  const uint64_t block_uints = 3 * uint64_t{block_total} + chunks.size();
-  Ensure(ctx_, blocks_, block_uints * 4, HostAccess::None);
+  // Blocks: changed flags of two sweeps, the active lists, the seed codes per block. Args: per
+  // chunk the relaxation's indirect workgroup counts (x: its active list's length, 1, 1, pad),
+  // a buffer of their own (the relaxation writes Blocks while a later chunk's counts are read).
+  const uint32_t mask_offset = 3 * block_total;
+  Ensure(ctx_, blocks_, uint64_t{4} * block_total * 4, HostAccess::None);
+  Ensure(ctx_, args_, chunks.size() * 16, HostAccess::None);
   if (!block_graph.empty()) std::memcpy(block_graph_.host().data(), block_graph.data(), block_graph.size() * 4);
   const auto gb = skin_detail::PackBones(job.bones);
   std::memcpy(bones_.host().data(), gb.data(), gb.size() * sizeof(skin_detail::GpuBone));
@@ -137,21 +146,30 @@ void SkinWeightsPass::Run(const SkinWeightsJob& job) {
 
   const uint32_t bone_count = static_cast<uint32_t>(job.bones.size());
   const uint32_t conn = job.use_connectivity ? 1u : 0u;
-  auto edge_range = [&](const skin_detail::GraphChunk& c) {
-    return BufferRange(edges_, uint64_t{c.edge_base} * 8, std::max<uint64_t>(8, uint64_t{c.edge_end - c.edge_base} * 8));
-  };
-  auto offset_range = [&](const skin_detail::GraphChunk& c) {
-    return BufferRange(offsets_, uint64_t{c.first} * 4, (uint64_t{c.count} + 1) * 4);
-  };
-  auto position_range = [&](const skin_detail::GraphChunk& c) {
-    return BufferRange(positions_, uint64_t{c.first} * 12, PaddedVertexCount(c.count) * 12);
-  };
   const uint32_t per_recording =
-      static_cast<uint32_t>(chunks.size()) * (2 * kSweepsPerBatch + job.smoothing_iterations + 2) + 8;
-  Sequence seq(ctx_, per_recording, 4);
+      static_cast<uint32_t>(chunks.size()) * (2 * kSweepsPerBatch + job.smoothing_iterations + 3) + 8;
+  Sequence seq(ctx_, per_recording, kSweepsPerBatch + 4);
 
-  // Seeds.
-  t0 = Clock::now();
+  // Texel views of the graph per chunk and of the two influence buffers (whole mesh).
+  struct ChunkViews {
+    TexelView positions, offsets, edges;
+  };
+  std::vector<ChunkViews> views(chunks.size());
+  for (size_t ci = 0; ci < chunks.size(); ++ci) {
+    const auto& c = chunks[ci];
+    views[ci].positions = TexelView(ctx_, positions_, VK_FORMAT_R32G32B32A32_SFLOAT, 16, uint64_t{c.first} * 12,
+                                    PaddedVertexCount(c.count) * 12);
+    views[ci].offsets = TexelView(ctx_, offsets_, VK_FORMAT_R32_UINT, 4, uint64_t{c.first} * 4, (uint64_t{c.count} + 1) * 4);
+    views[ci].edges = TexelView(ctx_, edges_, VK_FORMAT_R32G32_UINT, 8, uint64_t{c.edge_base} * 8,
+                                std::max<uint64_t>(8, uint64_t{c.edge_end - c.edge_base} * 8));
+  }
+  const TexelView bone_f(ctx_, bones_, VK_FORMAT_R32G32B32A32_SFLOAT, 16, 0, kMaxSkinBones * sizeof(skin_detail::GpuBone));
+  const TexelView bone_u(ctx_, bones_, VK_FORMAT_R32G32B32A32_UINT, 16, 0, kMaxSkinBones * sizeof(skin_detail::GpuBone));
+  const TexelView distance_view(ctx_, distance_, VK_FORMAT_R32G32B32A32_UINT, 16, 0, padded * 16);
+  const TexelView state_view[2] = {TexelView(ctx_, state_[0], VK_FORMAT_R32G32B32A32_UINT, 16, 0, padded * 16),
+                                   TexelView(ctx_, state_[1], VK_FORMAT_R32G32B32A32_UINT, 16, 0, padded * 16)};
+
+  // Seeds, recorded with the first batch of sweeps (one submission less).
   seq.Begin();
   seq.Upload(positions_);
   seq.Upload(offsets_);
@@ -159,78 +177,90 @@ void SkinWeightsPass::Run(const SkinWeightsJob& job) {
   seq.Upload(bones_);
   if (!block_graph.empty()) seq.Upload(block_graph_);
   seq.Fill(flags_, 0);
+  seq.Fill(blocks_, 0, uint64_t{mask_offset} * 4, uint64_t{block_total} * 4);
+  seq.Fill(args_, 1, 0, chunks.size() * 16);  // y = z = 1 (x is cleared per sweep)
   seq.Barrier();
   seq.BeginTimer("skin_seed");
-  for (const auto& c : chunks) {
+  for (size_t ci = 0; ci < chunks.size(); ++ci) {
+    const auto& c = chunks[ci];
     SeedPush push{MakeQuadWalk(info, c.count, true), c.count, c.first, bone_count, conn,
-                  (1.0f + job.ambiguity_margin) * (1.0f + job.ambiguity_margin)};
-    seq.Dispatch(seed_, {position_range(c), bones_, distance_, flags_}, push, QuadWalkGroups(push.walk));
-    seq.Barrier();
+                  (1.0f + job.ambiguity_margin) * (1.0f + job.ambiguity_margin), mask_offset};
+    seq.Dispatch(seed_, {views[ci].positions, bone_f, distance_, flags_, bone_u, blocks_}, push, QuadWalkGroups(push.walk));
+    seq.Barrier();  // the chunks' atomics share the counters
   }
   seq.EndTimer();
-  seq.Run();
-  st.seed_ms = seq.TimerMs("skin_seed");
+  bool seed_timed = false;
+  auto read_seed_timer = [&] {
+    if (!seed_timed) st.seed_ms = seq.TimerMs("skin_seed");
+    seed_timed = true;
+  };
 
-  // Graph distances: batches of sweeps until one changes nothing.
+  // Graph distances: batches of sweeps, all in one command buffer each, until one changes
+  // nothing. Each sweep lists its blocks (skin_active) and relaxes them in an indirect dispatch
+  // of exactly that many workgroups.
   st.converged = !job.use_connectivity;
   while (job.use_connectivity && !st.converged && st.sweeps < max_sweeps) {
-    seq.Begin();
+    if (!seq.recording()) seq.Begin();
     seq.Fill(flags_, 0, kSweepCounter * 4, kSweepsPerBatch * 4);
-    seq.Barrier();
-    seq.BeginTimer("skin_relax");
     for (uint32_t s = 0; s < kSweepsPerBatch; ++s) {
       const uint32_t sweep = st.sweeps + s;
       const uint32_t changed_out = (sweep % 2) * block_total, changed_in = ((sweep + 1) % 2) * block_total;
       seq.Fill(blocks_, 0, uint64_t{changed_out} * 4, uint64_t{block_total} * 4);
-      seq.Fill(blocks_, 0, uint64_t{3 * block_total} * 4, chunks.size() * 4);
+      for (size_t ci = 0; ci < chunks.size(); ++ci) seq.Fill(args_, 0, 16 * ci, 4);
       seq.Barrier();
+      seq.BeginTimer("sweep" + std::to_string(s));
       for (size_t ci = 0; ci < chunks.size(); ++ci) {
         const auto& c = chunks[ci];
         const uint32_t b0 = c.first / skin_detail::kRelaxBlock;
         const uint32_t nb = (c.count + skin_detail::kRelaxBlock - 1) / skin_detail::kRelaxBlock;
         ActivePush push{b0, nb, block_total, sweep == 0 ? 1u : 0u, changed_in, 2 * block_total + b0,
-                        3 * block_total + static_cast<uint32_t>(ci)};
-        seq.Dispatch(active_, {block_graph_, blocks_}, push, GroupCount(nb, 256, info.max_workgroup_count_x));
+                        4 * static_cast<uint32_t>(ci), mask_offset};
+        seq.Dispatch(active_, {block_graph_, blocks_, args_}, push, GroupCount(nb, 256, info.max_workgroup_count_x));
       }
       seq.Barrier();
       for (size_t ci = 0; ci < chunks.size(); ++ci) {
         const auto& c = chunks[ci];
         const uint32_t b0 = c.first / skin_detail::kRelaxBlock;
-        const uint32_t nb = (c.count + skin_detail::kRelaxBlock - 1) / skin_detail::kRelaxBlock;
         RelaxPush push{c.count, c.first, c.edge_base, job.reach, kSweepCounter + s, changed_out,
-                       2 * block_total + b0, 3 * block_total + static_cast<uint32_t>(ci)};
-        seq.Dispatch(relax_, {offset_range(c), edge_range(c), distance_, flags_, blocks_}, push, nb);
+                       2 * block_total + b0, 4 * static_cast<uint32_t>(ci)};
+        seq.DispatchIndirect(relax_, {views[ci].offsets, views[ci].edges, distance_, flags_, blocks_, args_}, push,
+                             args_, 16 * ci);
       }
+      seq.EndTimer();
       seq.Barrier();
     }
-    seq.EndTimer();
     seq.Download(flags_);
     seq.Run();
-    st.distance_ms += seq.TimerMs("skin_relax");
+    read_seed_timer();
     const auto counters = flags_.host_as<uint32_t>();
     for (uint32_t s = 0; s < kSweepsPerBatch && !st.converged; ++s) {
       ++st.sweeps;
       st.converged = counters[kSweepCounter + s] == 0;
+      const double ms = seq.TimerMs("sweep" + std::to_string(s));
+      st.distance_ms += ms;
+      st.sweep_ms.push_back(ms);
+      st.sweep_blocks.push_back(counters[kSweepCounter + s]);
     }
   }
 
   // Weights and smoothing.
-  t0 = Clock::now();
-  seq.Begin();
+  if (!seq.recording()) seq.Begin();
   seq.BeginTimer("skin_weights");
-  for (const auto& c : chunks) {
+  for (size_t ci = 0; ci < chunks.size(); ++ci) {
+    const auto& c = chunks[ci];
     const float fade_start = 0.5f * static_cast<float>(job.reach);
     WeightsPush push{MakeQuadWalk(info, c.count, true), c.count, c.first, bone_count, conn,
                      job.graph_penalty * job.distance_unit, fade_start,
                      1.0f / (static_cast<float>(job.reach) - fade_start)};
-    seq.Dispatch(weights_, {position_range(c), bones_, distance_, state_[0], flags_}, push, QuadWalkGroups(push.walk));
+    seq.Dispatch(weights_, {views[ci].positions, bone_f, distance_view, state_[0], flags_, bone_u}, push, QuadWalkGroups(push.walk));
     seq.Barrier();
   }
   seq.BeginTimer("skin_smooth");
   for (uint32_t it = 0; it < job.smoothing_iterations; ++it) {
-    for (const auto& c : chunks) {
+    for (size_t ci = 0; ci < chunks.size(); ++ci) {
+      const auto& c = chunks[ci];
       SmoothPush push{MakeQuadWalk(info, c.count, true), c.count, c.first, c.edge_base, job.smoothing_alpha};
-      seq.Dispatch(smooth_, {offset_range(c), edge_range(c), state_[it % 2], state_[(it + 1) % 2]}, push,
+      seq.Dispatch(smooth_, {views[ci].offsets, views[ci].edges, state_view[it % 2], state_[(it + 1) % 2]}, push,
                    QuadWalkGroups(push.walk));
       seq.Barrier();
     }
@@ -241,6 +271,7 @@ void SkinWeightsPass::Run(const SkinWeightsJob& job) {
   if (!job.group_distance.empty()) seq.Download(distance_, 0, padded * 16);
   seq.Download(flags_);
   seq.Run();
+  read_seed_timer();
   st.weights_ms = seq.TimerMs("skin_weights");
   st.smooth_ms = job.smoothing_iterations ? seq.TimerMs("skin_smooth") : 0.0;
 
