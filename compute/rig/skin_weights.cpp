@@ -66,18 +66,21 @@ std::vector<GraphChunk> PlanGraphChunks(std::span<const uint32_t> offsets, uint6
 std::vector<uint32_t> BuildBlockGraph(std::span<const uint32_t> offsets, std::span<const uint32_t> edges) {
   const size_t n = offsets.size() - 1;
   const size_t blocks = (n + kRelaxBlock - 1) / kRelaxBlock;
+  // Rows in parallel (each block's from its own vertices), then concatenated.
   std::vector<std::vector<uint32_t>> nb(blocks);
-  for (size_t b = 0; b < blocks; ++b) {
-    std::vector<uint32_t>& out = nb[b];
-    for (size_t v = b * kRelaxBlock, v1 = std::min(n, v + kRelaxBlock); v < v1; ++v) {
-      for (uint32_t e = offsets[v]; e < offsets[v + 1]; ++e) {
-        const uint32_t c = edges[2 * size_t{e}] / kRelaxBlock;
-        if (c != b && (out.empty() || out.back() != c)) out.push_back(c);
+  ParallelFor(blocks, 0, [&](size_t b0, size_t b1, unsigned) {
+    for (size_t b = b0; b < b1; ++b) {
+      std::vector<uint32_t>& out = nb[b];
+      for (size_t v = b * kRelaxBlock, v1 = std::min(n, v + kRelaxBlock); v < v1; ++v) {
+        for (uint32_t e = offsets[v]; e < offsets[v + 1]; ++e) {
+          const uint32_t c = edges[2 * size_t{e}] / kRelaxBlock;
+          if (c != b && (out.empty() || out.back() != c)) out.push_back(c);
+        }
       }
+      std::sort(out.begin(), out.end());
+      out.erase(std::unique(out.begin(), out.end()), out.end());
     }
-    std::sort(out.begin(), out.end());
-    out.erase(std::unique(out.begin(), out.end()), out.end());
-  }
+  });
   std::vector<uint32_t> g(blocks + 1);
   for (size_t b = 0; b < blocks; ++b) g[b + 1] = g[b] + static_cast<uint32_t>(nb[b].size());
   g.reserve(g.size() + g.back());
