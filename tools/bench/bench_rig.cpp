@@ -1,6 +1,6 @@
 // bench_rig: the rig's stages on generated hands, GPU pass against the CPU reference (2 threads)
 // on the same data in the same run. Prints Markdown tables.
-//   bench_rig [VERTICES...] [--repeat N] [--threads N] [--playback N] [--weights-only]
+//   bench_rig [VERTICES...] [--repeat N] [--threads N] [--playback N] [--weights-only] [--sweeps]
 // Defaults: 100000 and 1000000 vertices, median of 3 runs, 2 CPU threads, playback mesh of 100000.
 #include <algorithm>
 #include <chrono>
@@ -52,6 +52,7 @@ struct Row {
   size_t playback_vertices = 0;
   size_t mismatched_vertices = 0;
   double rig_gpu_ms = 0, rig_cpu_ms = 0;  // RigHand end to end (model + playback mesh)
+  double gpu_first_ms = 0;                // the pass's first run (fresh buffers)
 };
 
 }  // namespace
@@ -63,17 +64,21 @@ int main(int argc, char** argv) {
   unsigned threads = 2;
   size_t playback = 100'000;
   bool weights_only = false;
+  bool sweeps = false;
   app.add_option("vertices", sizes, "vertex counts of the generated hands (default 100000 1000000)");
   app.add_option("--repeat", repeat, "runs per measurement (median)")->check(CLI::Range(1, 50));
   app.add_option("--threads", threads, "CPU reference threads")->check(CLI::Range(1, 64));
   app.add_option("--playback", playback, "playback mesh target vertices");
   app.add_flag("--weights-only", weights_only, "only the skin weights (no RigHand end to end, no simplification)");
+  app.add_flag("--sweeps", sweeps, "also print each GPU relaxation sweep's device time and changed blocks");
   CLI11_PARSE(app, argc, argv);
   if (sizes.empty()) sizes = {100'000, 1'000'000};
 
   engine::Context ctx;
   std::printf("device: %s; CPU reference: %u threads; median of %d runs\n\n", ctx.info().name.c_str(), threads, repeat);
-  SkinWeightsPass pass(ctx);
+  const auto t_pipelines = Clock::now();
+  SkinWeightsPass pass(ctx);  // lavapipe compiles the shaders here (JIT; the pipeline cache may hold them)
+  const double pipelines_ms = Ms(t_pipelines);
   std::vector<Row> rows;
   for (size_t target : sizes) {
     synth::HandParams params;
@@ -112,7 +117,9 @@ int main(int argc, char** argv) {
     job.joints = gpu_joints;
     job.weights = gpu_weights;
     job.stats = &row.gpu;
-    pass.Run(job);  // warm-up: pipelines, buffers
+    const auto t_first = Clock::now();
+    pass.Run(job);  // warm-up: buffers
+    row.gpu_first_ms = Ms(t_first);
     std::vector<double> device;
     row.gpu_wall_ms = MedianMs(repeat, [&] {
       pass.Run(job);
@@ -168,6 +175,17 @@ int main(int argc, char** argv) {
                 r.gpu.seed_ms, r.cpu.distance_ms, r.gpu.distance_ms, r.cpu.weights_ms, r.gpu.weights_ms, r.cpu.smooth_ms,
                 r.gpu.smooth_ms, r.gpu.upload_ms, r.gpu.download_ms);
   }
+  std::printf("\nGPU pass: pipelines created in %.0f ms (lavapipe: JIT compile); first run (fresh buffers) wall ms:", pipelines_ms);
+  for (const Row& r : rows) std::printf(" %zu: %.0f;", r.vertices, r.gpu_first_ms);
+  std::printf("\n");
+  if (sweeps) {
+    for (const Row& r : rows) {
+      std::printf("\nRelaxation sweeps, %zu vertices (device ms, blocks of 256 vertices changed):", r.vertices);
+      for (size_t k = 0; k < r.gpu.sweep_ms.size(); ++k) std::printf(" %.1f (%u)", r.gpu.sweep_ms[k], r.gpu.sweep_blocks[k]);
+      std::printf("\n");
+    }
+  }
+  if (weights_only) return 0;
   std::printf("\nRigHand end to end (skeleton, graph, weights, model with normals, playback mesh when smaller), wall ms:\n\n");
   std::printf("| vertices | GPU weights | CPU reference weights |\n|---:|---:|---:|\n");
   for (const Row& r : rows) std::printf("| %zu | %.0f | %.0f |\n", r.vertices, r.rig_gpu_ms, r.rig_cpu_ms);
