@@ -1,7 +1,7 @@
 #version 450
 // Skin weights, step 2 bookkeeping: lists the blocks of 256 vertices the next relaxation sweep
-// must visit: those that changed in the previous sweep and their neighbours in the block graph.
-// On the first sweep: every block except those whose vertices all carry the same seed code as
+// must visit: those the previous sweep flagged (a neighbouring vertex in another block changed,
+// or the block itself had not settled). On the first sweep: every block except those whose vertices all carry the same seed code as
 // every vertex of the neighbouring blocks (all seeds of one group, or all seeds of none): there
 // every neighbour's distances plus an edge are no shorter than a vertex's own. Blocks elsewhere
 // cannot change, so they are skipped. The list length is the x of the relaxation's indirect
@@ -17,7 +17,7 @@ layout(push_constant) uniform Push {
   uint block_count;   // its blocks
   uint block_total;   // blocks of the whole mesh (the row array's length - 1)
   uint all;           // 1: every block (first sweep)
-  uint changed_in;    // offset of the previous sweep's changed flags in Blocks
+  uint changed_in;    // offset of the previous sweep's flags in Blocks
   uint list_offset;   // offset of this chunk's active list
   uint length_index;  // index of its length in Args (x of the relaxation's indirect workgroup counts)
   uint mask_offset;   // offset of the per-block seed codes (skin_seed)
@@ -37,9 +37,6 @@ void main() {
     }
   } else {
     visit = blocks[pc.changed_in + b] != 0u;
-    for (uint r = block_graph[b]; r < r1 && !visit; ++r) {
-      visit = blocks[pc.changed_in + block_graph[pc.block_total + 1u + r]] != 0u;
-    }
   }
   if (visit) blocks[pc.list_offset + atomicAdd(args[pc.length_index], 1u)] = b;
 }

@@ -4,6 +4,9 @@
 // only (one workgroup per block, listed by skin_active). Reading neighbours that other
 // workgroups are updating is harmless: every value read is the length of a real path, so the
 // sweeps converge to the exact shortest distances, and a sweep that changes nothing proves it.
+// A vertex that changed flags, for the next sweep, the blocks of its neighbours outside its
+// own block (the graph is symmetric: only those can have been invalidated); a block still
+// changing after INNER_SWEEPS flags itself.
 #extension GL_GOOGLE_include_directive : require
 #include "skin_common.glsl"
 
@@ -42,8 +45,9 @@ uvec4 Candidate(uvec4 best, uvec4 nd, uint len) {
   return min(best & 0xffffu, lo) | (min(best >> 16u, hi) << 16u);
 }
 
-void Relax(uint i) {
-  if (i >= pc.count) return;
+// Returns whether vertex i changed.
+bool Relax(uint i) {
+  if (i >= pc.count) return false;
   const uint v = pc.first + i;
   const uvec4 own = dist[v];
   uvec4 best = own;
@@ -52,9 +56,21 @@ void Relax(uint i) {
     const uvec2 nl = texelFetch(edges, int(e - pc.edge_base)).xy;
     best = Candidate(best, dist[nl.x], nl.y);
   }
-  if (any(notEqual(best, own))) {
+  const bool differs = any(notEqual(best, own));
+  if (differs) {
     dist[v] = best;
     atomicOr(changed, 1u);
+  }
+  return differs;
+}
+
+// Flags the blocks of vertex i's neighbours outside `block` for the next sweep.
+void FlagNeighbourBlocks(uint i, uint block) {
+  if (i >= pc.count) return;
+  const uint e1 = texelFetch(offsets, int(i + 1u)).x;
+  for (uint e = texelFetch(offsets, int(i)).x; e < e1; ++e) {
+    const uint nb = texelFetch(edges, int(e - pc.edge_base)).x / 256u;
+    if (nb != block) blocks[pc.changed_out + nb] = 1u;
   }
 }
 
@@ -64,20 +80,27 @@ void main() {
   const uint base = block * 256u - pc.first + 4u * gl_LocalInvocationID.x;
   // Relax the block until it settles (or INNER_SWEEPS): paths inside a block then cost one
   // sweep, not one sweep per edge.
-  bool block_changed = false;
+  bool block_changed = false, settled = false;
+  uint lane_changed = 0u;  // bit j: vertex base + j changed in this sweep
   for (uint inner = 0u; inner < INNER_SWEEPS; ++inner) {
     if (gl_LocalInvocationID.x == 0u) changed = 0u;
     barrier();
-    for (uint j = 0u; j < 4u; ++j) Relax(base + j);
+    for (uint j = 0u; j < 4u; ++j) lane_changed |= Relax(base + j) ? 1u << j : 0u;
     memoryBarrierBuffer();
     barrier();
     const bool again = changed != 0u;
     barrier();  // everyone has read `changed` before lane 0 clears it
-    if (!again) break;
+    if (!again) {
+      settled = true;
+      break;
+    }
     block_changed = true;
   }
+  for (uint j = 0u; j < 4u; ++j) {
+    if ((lane_changed & (1u << j)) != 0u) FlagNeighbourBlocks(base + j, block);
+  }
   if (gl_LocalInvocationID.x == 0u && block_changed) {
-    blocks[pc.changed_out + block] = 1u;
+    if (!settled) blocks[pc.changed_out + block] = 1u;
     atomicAdd(counters[pc.flag_index], 1u);
   }
 }
