@@ -5,6 +5,7 @@
 #define HANDRIG_SKIN_COMMON_GLSL
 
 #define UNREACHED 0xffffu
+#define RELAX_BLOCK 256u  // vertices per relaxation block (= skin_detail::kRelaxBlock; 128 and 512 measured no better); skin_relax runs RELAX_BLOCK / 4 lanes
 #define MAX_BONES 32u
 
 struct Bone {

@@ -10,7 +10,7 @@
 #extension GL_GOOGLE_include_directive : require
 #include "skin_common.glsl"
 
-layout(local_size_x = 64) in;
+layout(local_size_x = RELAX_BLOCK / 4u) in;
 
 // The graph arrives through uniform texel buffers (one vector per lane on lavapipe, where a
 // storage load goes lane by lane and component by component). The distances cannot: a texel
@@ -69,7 +69,7 @@ void FlagNeighbourBlocks(uint i, uint block) {
   if (i >= pc.count) return;
   const uint e1 = texelFetch(offsets, int(i + 1u)).x;
   for (uint e = texelFetch(offsets, int(i)).x; e < e1; ++e) {
-    const uint nb = texelFetch(edges, int(e - pc.edge_base)).x / 256u;
+    const uint nb = texelFetch(edges, int(e - pc.edge_base)).x / RELAX_BLOCK;
     if (nb != block) blocks[pc.changed_out + nb] = 1u;
   }
 }
@@ -77,7 +77,7 @@ void FlagNeighbourBlocks(uint i, uint block) {
 void main() {
   if (gl_WorkGroupID.x >= args[pc.length_index]) return;  // uniform: the whole workgroup (never, when dispatched indirectly)
   const uint block = blocks[pc.list_offset + gl_WorkGroupID.x];  // global block index
-  const uint base = block * 256u - pc.first + 4u * gl_LocalInvocationID.x;
+  const uint base = block * RELAX_BLOCK - pc.first + 4u * gl_LocalInvocationID.x;
   // Relax the block until it settles (or INNER_SWEEPS): paths inside a block then cost one
   // sweep, not one sweep per edge.
   bool block_changed = false, settled = false;

@@ -69,7 +69,7 @@ void main() {
     const uint codes = Vertex(v[0], 4u * k) | Vertex(v[1], 4u * k + 1u) | Vertex(v[2], 4u * k + 2u) | Vertex(v[3], 4u * k + 3u);
     // A quad lies in one block (chunks start on block boundaries); most blocks hold one code,
     // so the atomic is rarely needed.
-    const uint slot = pc.mask_offset + (pc.first + 4u * k) / 256u;
+    const uint slot = pc.mask_offset + (pc.first + 4u * k) / RELAX_BLOCK;
     if (pc.connectivity != 0u && (blocks[slot] & codes) != codes) atomicOr(blocks[slot], codes);
   }
   for (uint g = 0u; g < 8u; ++g) {
