@@ -100,6 +100,42 @@ TEST_F(VulkanTest, ResubmittingARecordedSequenceRepeatsTheWork) {
   for (uint32_t i = 0; i < n; ++i) ASSERT_EQ(buf.host_as<float>()[i], 64.0f);
 }
 
+TEST_F(VulkanTest, IndirectDispatchReadsItsWorkgroupCountWhenItRuns) {
+  // The counts are written by commands recorded before the dispatch (here fills; in the skin
+  // weights a shader), so they are read on the device, not when recorded: 0 workgroups write
+  // nothing, 2 (a grid-stride loop) everything.
+  const uint32_t n = 1024;
+  StorageBuffer src(ctx(), n * sizeof(float), HostAccess::Write);
+  StorageBuffer dst(ctx(), n * sizeof(float), HostAccess::Read);
+  StorageBuffer args(ctx(), 16, HostAccess::None);
+  auto h = src.host_as<float>();
+  std::fill(h.begin(), h.end(), 3.0f);
+  ComputePipeline pipeline(ctx(), {"scale", shaders::scale_comp(), 2, 8, {64}});
+  struct Push {
+    uint32_t count;
+    float factor;
+  } push{n, 2.0f};
+  for (uint32_t groups : {0u, 2u}) {
+    Sequence seq(ctx());
+    seq.Begin();
+    seq.Upload(src);
+    seq.Fill(dst, 0);
+    seq.Fill(args, 1);
+    seq.Barrier();
+    seq.Fill(args, groups, 0, 4);
+    seq.Barrier();
+    seq.DispatchIndirect(pipeline, {src, dst}, push, args, 0);
+    seq.Download(dst);
+    seq.Run();
+    for (uint32_t i = 0; i < n; ++i) ASSERT_EQ(dst.host_as<float>()[i], groups ? 6.0f : 0.0f) << groups << " groups, " << i;
+  }
+  Sequence seq(ctx());
+  seq.Begin();
+  EXPECT_THROW(seq.DispatchIndirect(pipeline, {src, dst}, push, args, 2), VulkanError);  // misaligned
+  EXPECT_THROW(seq.DispatchIndirect(pipeline, {src, dst}, push, args, 8), VulkanError);  // past the end
+  seq.End();
+}
+
 TEST_F(VulkanTest, ValidationCatchesAMissingBarrier) {
   // Proves the layers are live: a fill followed by a dispatch that reads the buffer, with no
   // barrier between them, is a read-after-write hazard synchronization validation must report.
