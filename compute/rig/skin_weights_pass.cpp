@@ -79,11 +79,15 @@ void SkinWeightsPass::Run(const SkinWeightsJob& job) {
   const DeviceInfo& info = ctx_.info();
   const uint32_t n = static_cast<uint32_t>(job.positions.size() / 3);
   const uint64_t padded = PaddedVertexCount(n);
-  if (padded * 16 > info.max_storage_buffer_range || padded > info.max_texel_buffer_elements) {
+  // Group distances and influences are bound whole: 16 bytes a vertex in one storage binding
+  // and one texel view.
+  const uint64_t max_vertices = std::min<uint64_t>(info.max_storage_buffer_range / 16, info.max_texel_buffer_elements);
+  if (padded > max_vertices) {
     throw RigError("skin weights: " + std::to_string(n) + " vertices need " + std::to_string(padded * 16) +
-                   " bytes in one storage binding; " + info.name + " allows " +
-                   std::to_string(info.max_storage_buffer_range) + " (at most " +
-                   std::to_string(info.max_storage_buffer_range / 16) + " vertices)");
+                   " bytes in one storage binding and " + std::to_string(padded) + " texels in one texel view; " +
+                   info.name + " allows " + std::to_string(info.max_storage_buffer_range) + " bytes and " +
+                   std::to_string(info.max_texel_buffer_elements) + " texels (at most " + std::to_string(max_vertices) +
+                   " vertices)");
   }
   const uint32_t block_total = (n + skin_detail::kRelaxBlock - 1) / skin_detail::kRelaxBlock;
   const uint64_t edges = job.graph_edges.size() / 2;
@@ -125,8 +129,9 @@ void SkinWeightsPass::Run(const SkinWeightsJob& job) {
   });
   std::memset(pos + 3 * size_t{n}, 0, (padded - n) * 12);
   const std::span<const uint32_t> offsets(off, size_t{n} + 1);
-  // Graph rows and edges are bound as storage buffers and as texel views (4-byte texels at the
-  // smallest): each chunk within both limits, its offsets aligned for both.
+  // Graph rows and edges are read through texel views of each chunk (4-byte texels at the
+  // smallest), positions too: each chunk within the storage and texel limits, its offsets
+  // aligned for both.
   const uint64_t max_range = std::min<uint64_t>(info.max_storage_buffer_range, uint64_t{info.max_texel_buffer_elements} * 4);
   const uint64_t alignment = std::max(info.min_storage_buffer_offset_alignment, info.min_texel_buffer_offset_alignment);
   const auto chunks = skin_detail::PlanGraphChunks(offsets, max_range, alignment, max_chunk_vertices);
@@ -150,7 +155,7 @@ void SkinWeightsPass::Run(const SkinWeightsJob& job) {
       static_cast<uint32_t>(chunks.size()) * (2 * kSweepsPerBatch + job.smoothing_iterations + 3) + 8;
   Sequence seq(ctx_, per_recording, kSweepsPerBatch + 4);
 
-  // Texel views of the graph per chunk and of the two influence buffers (whole mesh).
+  // Texel views: positions and graph per chunk; bones, group distances and influences whole.
   struct ChunkViews {
     TexelView positions, offsets, edges;
   };
