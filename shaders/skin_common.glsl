@@ -5,6 +5,7 @@
 #define HANDRIG_SKIN_COMMON_GLSL
 
 #define UNREACHED 0xffffu
+#define RELAX_BLOCK 256u  // vertices per relaxation block (= skin_detail::kRelaxBlock; 128 and 512 measured no better); skin_relax runs RELAX_BLOCK / 4 lanes
 #define MAX_BONES 32u
 
 struct Bone {
@@ -12,6 +13,12 @@ struct Bone {
   vec4 ab_inv_len2;      // xyz end - start, w 1 / |end - start|^2 (0 for a point)
   uvec4 info;            // x skin joint, y group, z contact mask (bones of other fingers that can touch), w 0
 };
+
+// Bones as uniform texel buffers (3 texels each: start_inv_width, ab_inv_len2 as rgba32f through
+// bone_f, info as rgba32ui through bone_u, views of the same buffer): a texel fetch is one vector
+// per lane on lavapipe, where a storage or shared load of the same bone goes lane by lane.
+#define BONE_AT(b) \
+  Bone(texelFetch(bone_f, int(3u * (b))), texelFetch(bone_f, int(3u * (b) + 1u)), texelFetch(bone_u, int(3u * (b) + 2u)))
 
 float SegmentDistance2(vec3 p, Bone b) {
   precise const vec3 ap = p - b.start_inv_width.xyz;
