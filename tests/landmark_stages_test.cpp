@@ -567,6 +567,13 @@ TEST(ContactWeb, FusedFingersHaveTheirWebWhereTheSeamMeetsThePalm) {
   EXPECT_EQ(WebBelowContact(no_palm, q2), UINT32_MAX);  // one finger is not a pair
 }
 
+// How many of the finder's notes say `what`.
+int NotesSaying(const LandmarkResult& r, const std::string& what) {
+  int n = 0;
+  for (const std::string& note : r.diagnostics.notes) n += note.find(what) != std::string::npos;
+  return n;
+}
+
 // Fingers pressed together (the generator's --touching: fused in the scan from the webs to the
 // tips): the finder accepts the hand, takes each web where the seam meets the palm, and the
 // tips and proximal phalanges' bases land near the truth.
@@ -583,9 +590,7 @@ TEST(TouchingFingers, AreAcceptedWithTheirWebsWhereTheSeamMeetsThePalm) {
   LandmarkFinder finder(nullptr);
   const LandmarkResult r = finder.Find(g.mesh.positions, g.mesh.indices, {});
   EXPECT_EQ(r.landmarks.hand, Handedness::Right);
-  int touching_notes = 0;
-  for (const std::string& n : r.diagnostics.notes) touching_notes += n.find("two fingers touch") != std::string::npos;
-  EXPECT_GE(touching_notes, 3);  // index-middle, middle-ring, ring-little
+  EXPECT_GE(NotesSaying(r, "two fingers touch"), 3);  // index-middle, middle-ring, ring-little
   for (int f = 0; f < 5; ++f) {
     const int tip = FingerTipJoint(static_cast<Finger>(f));
     EXPECT_LT(glm::length(r.landmarks.joints[tip] - g.truth->joints[tip]), 9.0) << kFingerNames[f];
@@ -619,9 +624,7 @@ TEST(Debris, ASmallClosedShellInsideAFingerIsLeftOut) {
   indices.insert(indices.end(), {base, base + 1, base + 2, base, base + 3, base + 1, base, base + 2, base + 3,
                                  base + 1, base + 3, base + 2});
   const LandmarkResult r = finder.Find(positions, indices, {});
-  int debris_notes = 0;
-  for (const std::string& n : r.diagnostics.notes) debris_notes += n.find("debris") != std::string::npos;
-  EXPECT_EQ(debris_notes, 1);
+  EXPECT_EQ(NotesSaying(r, "debris"), 1);
   for (int f = 0; f < 5; ++f) {
     const int tip = FingerTipJoint(static_cast<Finger>(f));
     EXPECT_LT(glm::length(r.landmarks.joints[tip] - clean.landmarks.joints[tip]), 0.5) << kFingerNames[f];
