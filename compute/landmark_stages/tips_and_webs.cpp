@@ -203,7 +203,7 @@ void TipsAndWebsJob::Run() const {
       if (web != UINT32_MAX) {
         root_v[f] = web;
         web_below_contact[f] = true;
-        note("two fingers touch: their web was taken at the end of the slot below the contact");
+        note("two fingers touch: their web was taken below the contact, where the section between them meets the palm");
       } else {
         note("two fingers touch down to the palm: their web is the contact's (no slot between them)");
       }
