@@ -7,6 +7,7 @@
 #include <string>
 
 #include "compute/hand_proportions.h"
+#include "compute/joint_frames.h"
 
 namespace handrig {
 namespace {
@@ -46,35 +47,17 @@ double BoneLength(const HandSkeleton& s, int joint) {
   return end < 0 ? 0.0 : glm::length(s.rest_positions[end] - s.rest_positions[joint]);
 }
 
-HandSkeleton BuildRestFrames(std::span<const glm::dvec3, kJointCount> positions, const glm::dvec3& dorsal,
-                             Handedness hand) {
-  if (!(glm::length(dorsal) > 1e-9)) throw std::invalid_argument("rest frames: dorsal direction has no length");
-  const glm::dvec3 up = glm::normalize(dorsal);
+HandSkeleton BuildRestFrames(std::span<const glm::dvec3, kJointCount> positions, Handedness hand) {
+  std::array<glm::dmat3, kJointCount> frames;
+  try {
+    frames = WebXRJointFrames(positions, hand);
+  } catch (const JointFrameError& e) {
+    throw JointFrameError(std::string("rest frames: ") + e.what());
+  }
   HandSkeleton s;
   s.hand = hand;
-  s.dorsal = up;
   std::copy(positions.begin(), positions.end(), s.rest_positions.begin());
-  for (int j = 0; j < kJointCount; ++j) {
-    const int end = BoneEndJoint(j);
-    if (end < 0) continue;  // tips below
-    const glm::dvec3 bone = positions[end] - positions[j];
-    const double length = glm::length(bone);
-    if (!(length > 1e-6)) {
-      throw std::invalid_argument("rest frames: bone from " + Name(j) + " to " + Name(end) + " has no length");
-    }
-    const glm::dvec3 z = -bone / length;
-    glm::dvec3 y = up - glm::dot(up, z) * z;
-    if (!(glm::length(y) > 1e-6)) {
-      throw std::invalid_argument("rest frames: bone from " + Name(j) + " runs along the dorsal direction");
-    }
-    y = glm::normalize(y);
-    const glm::dvec3 x = glm::cross(y, z);
-    s.rest_rotations[j] = glm::normalize(glm::quat_cast(glm::dmat3(x, y, z)));
-  }
-  for (int f = 0; f < kFingerCount; ++f) {
-    const int tip = FingerTipJoint(static_cast<Finger>(f));
-    s.rest_rotations[tip] = s.rest_rotations[tip - 1];
-  }
+  for (int j = 0; j < kJointCount; ++j) s.rest_rotations[j] = glm::normalize(glm::quat_cast(frames[j]));
   return s;
 }
 
@@ -111,16 +94,14 @@ HandSkeleton DefaultHandSkeleton(Handedness hand) {
       p[j++] = at;
     }
   }
-  const HandSkeleton right = BuildRestFrames(p, glm::dvec3(0, 1, 0), Handedness::Right);
+  const HandSkeleton right = BuildRestFrames(p, Handedness::Right);
   return hand == Handedness::Right ? right : MirrorSkeleton(right);
 }
 
 HandSkeleton MirrorSkeleton(const HandSkeleton& s) {
   std::array<glm::dvec3, kJointCount> p = s.rest_positions;
   for (auto& v : p) v.x = -v.x;
-  glm::dvec3 dorsal = s.dorsal;
-  dorsal.x = -dorsal.x;
-  return BuildRestFrames(p, dorsal, s.hand == Handedness::Right ? Handedness::Left : Handedness::Right);
+  return BuildRestFrames(p, s.hand == Handedness::Right ? Handedness::Left : Handedness::Right);
 }
 
 const std::array<JointLimits, kJointCount>& HandJointLimits() {

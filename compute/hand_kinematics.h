@@ -1,6 +1,7 @@
 // Hand skeleton, pose and forward kinematics in the WebXR/OpenXR hand-joint convention: each
 // joint frame's -Z runs along its bone towards the fingertip (a tip takes its parent's frame
-// direction), +Y points out of the back of the hand, +X = Y x Z. Lengths in millimetres.
+// direction), +Y points out of the back of the hand, +X = Y x Z; the frames follow the one rule
+// of compute/joint_frames.h. Lengths in millimetres.
 #pragma once
 
 #include <array>
@@ -23,30 +24,30 @@ RigidTransform Compose(const RigidTransform& a, const RigidTransform& b);  // a 
 RigidTransform Inverse(const RigidTransform& t);
 glm::dvec3 TransformPoint(const RigidTransform& t, const glm::dvec3& p);
 
+// The one skeleton type: the rig's bind pose (Skeleton::rest), a model's skeleton for play and
+// serve (SkeletonFromModel), the simulator's hand and the generator's (synth::JointSkeleton).
 struct HandSkeleton {
   Handedness hand = Handedness::Right;                 // which hand the rest pose is
-  glm::dvec3 dorsal{0.0, 1.0, 0.0};                    // unit back-of-hand direction the frames were built from
   std::array<glm::dvec3, kJointCount> rest_positions{};  // joint centres in hand space (mm)
   std::array<glm::dquat, kJointCount> rest_rotations{};  // joint frames in hand space (WebXR axes)
 };
 
 // The joint a joint's bone runs to (next joint of its finger; the wrist's: the middle finger's
-// proximal joint, i.e. its knuckle); -1 for tips.
+// proximal joint, i.e. its knuckle, so the wrist's length spans the palm; its frame's -Z points
+// at the middle metacarpal joint, a few degrees off that line); -1 for tips.
 int BoneEndJoint(int joint);
 // Length (mm) of the bone starting at `joint`; 0 for tips.
 double BoneLength(const HandSkeleton& skeleton, int joint);
 
-// Rest frames from 25 rest positions and the dorsal (back-of-hand, palm-normal) direction:
-// Z = -(bone direction), Y = dorsal made perpendicular to the bone, X = Y x Z. Tips copy their
-// parent's rotation. Throws std::invalid_argument when a bone has no length or runs along the
-// dorsal direction.
-HandSkeleton BuildRestFrames(std::span<const glm::dvec3, kJointCount> positions, const glm::dvec3& dorsal,
-                             Handedness hand);
+// The skeleton of 25 rest positions (mm, a hand frame with +y dorsal) with the frames of
+// WebXRJointFrames (compute/joint_frames.h). Throws std::invalid_argument (JointFrameError)
+// when the positions cannot carry frames.
+HandSkeleton BuildRestFrames(std::span<const glm::dvec3, kJointCount> positions, Handedness hand);
 
 // Default adult hand (hand length 185 mm) in the frame +z wrist->fingers, +y dorsal,
 // +x = y x z (the thumb side of a right hand); a left hand is the right one mirrored in x.
 HandSkeleton DefaultHandSkeleton(Handedness hand = Handedness::Right);
-// The other hand: positions mirrored in x, frames rebuilt by the same convention.
+// The other hand: positions mirrored in x, frames rebuilt by the same rule.
 HandSkeleton MirrorSkeleton(const HandSkeleton& skeleton);
 
 // Anatomical joint angles, degrees. Flexion (+) curls the bone towards the palm about the

@@ -131,6 +131,8 @@ handrig_test(figures_test SOURCES figures_test.cpp LIBS handrig_figures handrig_
 # Playback (compute/play): GPU skinning vs the CPU references, the pose solver, `handrig play`.
 handrig_test(play_skin_test SOURCES play_skin_test.cpp LIBS handrig_play handrig_rig handrig_synth)
 handrig_test(play_solver_test SOURCES play_solver_test.cpp LIBS handrig_play handrig_sim)
+# One skeleton and frame rule: generator, rig, model, sim and the pose solver agree.
+handrig_test(joint_frames_test SOURCES joint_frames_test.cpp LIBS handrig_play handrig_rig handrig_sim handrig_synth)
 handrig_test(play_cli_test SOURCES play_cli_test.cpp LIBS handrig_rig handrig_synth handrig_io_gltf nlohmann_json::nlohmann_json)
 
 # handrig serve: the HTTP server in process over loopback (index, ETag/ranges, hostile clients, live stream).

@@ -63,7 +63,9 @@ void ExpectConventions(const HandSkeleton& s, const std::array<glm::dvec3, kJoin
     EXPECT_NEAR(glm::length(glm::cross(y, z) - x), 0, 1e-9) << kJointNames[j];  // X = Y x Z
     const int end = BoneEndJoint(j);
     const int bone_start = end < 0 ? kJointParents[j] : j;  // tips: parent's direction
-    const glm::dvec3 bone = glm::normalize(positions[BoneEndJoint(bone_start)] - positions[bone_start]);
+    // The wrist's -Z points at the middle metacarpal joint (compute/joint_frames.h).
+    const int bone_end = j == 0 ? JointIndex(Joint::MiddleMetacarpal) : BoneEndJoint(bone_start);
+    const glm::dvec3 bone = glm::normalize(positions[bone_end] - positions[bone_start]);
     EXPECT_NEAR(glm::dot(-z, bone), 1, 1e-9) << kJointNames[j] << ": -Z not along the bone";
     EXPECT_GT(glm::dot(y, dorsal), 0.3) << kJointNames[j] << ": +Y not dorsal";
   }
@@ -219,7 +221,9 @@ TEST(Kinematics, JobValidatesItsInputs) {
   }
   std::array<glm::dvec3, kJointCount> p = s.rest_positions;
   p[7] = p[6];
-  EXPECT_THROW(BuildRestFrames(p, glm::dvec3(0, 1, 0), Handedness::Right), std::invalid_argument);
+  EXPECT_THROW(BuildRestFrames(p, Handedness::Right), std::invalid_argument);
+  // The frame rule checks the handedness: a right hand's joints are not a left hand.
+  EXPECT_THROW(BuildRestFrames(s.rest_positions, Handedness::Left), std::invalid_argument);
 }
 
 TEST(Kinematics, BuiltInSensorLayouts) {
@@ -244,7 +248,9 @@ TEST(Kinematics, BuiltInSensorLayouts) {
     const glm::dvec3 off = poses[i].translation - mid;
     EXPECT_NEAR(glm::length(off - glm::dot(off, Axis(s.rest_rotations[j], 1)) * Axis(s.rest_rotations[j], 1)), 0,
                 1e-9);
-    EXPECT_GT(glm::dot(off, glm::dvec3(0, 1, 0)), 5.0);
+    // The thumb's nail side is turned ~50 degrees from the palm's (compute/joint_frames.h).
+    const bool thumb = j < FingerFirstJoint(Finger::Index);
+    EXPECT_GT(glm::dot(off, glm::dvec3(0, 1, 0)), thumb ? 0.5 * glm::length(off) : 5.0) << kJointNames[j];
   }
   EXPECT_EQ(LoadSensorLayout("wrist-and-tips", s).sensors.size(), 6u);
 }

@@ -148,7 +148,8 @@ TEST(PoseSolver, WristAndTipsFindsTheChainByInverseKinematics) {
           std::max(f == Finger::Index || f == Finger::Middle ? worst_index_middle : worst_other, d);
     }
     // Each distal bone where its sensor says. Index and middle exactly; the thumb's IP only
-    // flexes, so its nail turns with whatever CMC/MCP split the IK chose (position exact);
+    // flexes, so its nail turns with whatever CMC/MCP split the IK chose (position exact; up to
+    // ~3 degrees about the pronated thumb axes of compute/joint_frames.h);
     // ring and little (metacarpal, MCP and PIP for one DIP position): the IK's split can leave
     // the DIP against a limit, a few degrees off its sensor.
     for (const SensorMount& mount : layout.sensors) {
@@ -156,7 +157,7 @@ TEST(PoseSolver, WristAndTipsFindsTheChainByInverseKinematics) {
       const auto f = JointFinger(mount.joint);
       const bool exact = !f || f == Finger::Index || f == Finger::Middle;
       const double mm = exact || f == Finger::Thumb ? 0.05 : 2.0;
-      const double deg = exact ? 0.05 : f == Finger::Thumb ? 2.0 : 5.0;
+      const double deg = exact ? 0.05 : f == Finger::Thumb ? 4.0 : 5.0;
       EXPECT_LT(glm::length(p.joints[mount.joint].translation - want.translation), mm) << kJointNames[mount.joint];
       EXPECT_LT(AngleBetween(p.joints[mount.joint].rotation, want.rotation), deg) << kJointNames[mount.joint];
     }

@@ -33,7 +33,6 @@ HandSkeleton SkeletonFromModel(const io::HandModel& model) {
     const glm::dvec3 z = glm::cross(x, y);
     s.rest_rotations[j] = glm::normalize(glm::quat_cast(glm::dmat3(x, y, z)));
   }
-  s.dorsal = s.rest_rotations[0] * glm::dvec3(0, 1, 0);
   // A right hand's thumb lies on its joints' -X side (X = Y x Z runs towards the little finger).
   const glm::dvec3 thumb = s.rest_positions[JointIndex(Joint::ThumbPhalanxProximal)] - s.rest_positions[0];
   s.hand = glm::dot(thumb, s.rest_rotations[0] * glm::dvec3(1, 0, 0)) < 0 ? Handedness::Right : Handedness::Left;

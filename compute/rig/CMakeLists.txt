@@ -11,5 +11,5 @@ add_library(handrig_rig STATIC
   simplify.cpp
   rig.cpp)
 target_include_directories(handrig_rig PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(handrig_rig PUBLIC handrig_compute handrig_engine handrig_shaders glm::glm Threads::Threads
+target_link_libraries(handrig_rig PUBLIC handrig_compute handrig_kinematics handrig_engine handrig_shaders glm::glm Threads::Threads
                       PRIVATE Eigen3::Eigen meshoptimizer::meshoptimizer)

@@ -7,27 +7,10 @@
 // -x: the frame is a rotation of the input, never a mirror, so both hands keep right-handed
 // joint frames and the model drops into WebXR/OpenXR code unchanged.
 //
-// Joint frames (XR_EXT_hand_tracking "conventions of hand joints", WebXR Hand Input): each
-// joint's -Z points along its bone towards the fingertip, +Y out of the back of the hand (the
-// nail side) perpendicular to the bone, +X = Y x Z (towards the little finger on a right hand,
-// towards the thumb on a left hand). A tip takes its distal joint's orientation. The wrist's -Z
-// points from the wrist joint to the middle finger's metacarpal joint, its +Y out of the back of
-// the hand.
-//
-// How +Y is found (documented rules, no guessing from the skin):
-// - Palm: the normal of the least-squares plane through the wrist and the four finger CMCs and
-//   MCPs, signed to agree with the frame's dorsal +y; the handedness must then agree with the
-//   thumb's side, or the landmarks are rejected.
-// - Fingers flex about one lateral axis: X_ref = normalise(Y_palm x -F), F the proximal
-//   phalanx's direction within the palm's plane (the metacarpal's when the proximal phalanx is
-//   bent nearly perpendicular to the palm), and each bone's X is X_ref made perpendicular to
-//   that bone. Pure flexion keeps X exact, a finger bent 90 degrees has no degenerate frame.
-// - Thumb: its nail is turned from the palm by the thumb's pronation. The thumb's dorsal
-//   reference is the palm's dorsal axis made perpendicular to the thumb metacarpal and turned
-//   about that metacarpal by SkeletonOptions::thumb_pronation_deg towards the radial side (the
-//   thumb's side of the hand); then the fingers' lateral-axis rule with that reference. The
-//   default (50 degrees) puts the nail within ~12 degrees of the generator's anatomical thumb
-//   nail (tools/synth/skeleton.cpp) over its poses.
+// Joint frames: the one WebXR frame rule, compute/joint_frames.h (the default playback
+// skeleton and the generator's hand use it too). `rest` is this skeleton as the one skeleton type
+// that play, sim and serve use (compute/hand_kinematics.h): what SkeletonFromModel reads back
+// from the written model.
 #pragma once
 
 #include <array>
@@ -37,14 +20,14 @@
 #include <glm/gtc/quaternion.hpp>
 
 #include "compute/hand_joints.h"
+#include "compute/hand_kinematics.h"
+#include "compute/joint_frames.h"
 #include "compute/landmarks.h"
 #include "io/gltf/hand_model.h"
 
 namespace handrig {
 
-struct SkeletonOptions {
-  double thumb_pronation_deg = 50.0;  // thumb nail's turn from the palm's dorsal axis about the thumb metacarpal, 0..120
-};
+using SkeletonOptions = JointFrameOptions;
 
 struct Skeleton {
   Handedness hand = Handedness::Right;                 // which hand
@@ -52,6 +35,7 @@ struct Skeleton {
   std::array<glm::dmat4, kJointCount> bind_world{};    // joint frame -> model space: columns X, Y, Z (unit) and position (m)
   std::array<glm::dmat4, kJointCount> inverse_bind{};  // model space -> joint frame (inverse of bind_world)
   double hand_length_m = 0.0;                          // wrist joint to middle fingertip (m)
+  HandSkeleton rest;                                   // the same joints in model space, mm (play's skeleton type)
 
   glm::dvec3 position(int joint) const { return glm::dvec3(bind_world[joint][3]); }
   glm::dmat3 rotation(int joint) const { return glm::dmat3(bind_world[joint]); }

@@ -247,4 +247,12 @@ HandSkeleton BuildSkeleton(const HandParams& params, double lateral_scale) {
   return sk;
 }
 
+::handrig::HandSkeleton JointSkeleton(const HandSkeleton& skeleton, Handedness hand) {
+  std::array<dvec3, kJointCount> p = skeleton.joints;
+  if (hand == Handedness::Left) {
+    for (dvec3& q : p) q.x = -q.x;
+  }
+  return BuildRestFrames(p, hand);
+}
+
 }  // namespace handrig::synth

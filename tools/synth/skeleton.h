@@ -9,6 +9,7 @@
 #include <glm/glm.hpp>
 
 #include "compute/hand_joints.h"
+#include "compute/hand_kinematics.h"
 #include "compute/hand_proportions.h"
 #include "tools/synth/hand_params.h"
 
@@ -18,6 +19,8 @@ namespace handrig::synth {
 // reference hand of compute/hand_proportions.h.
 inline constexpr double kNominalLengthMm = kReferenceHandLengthMm;
 
+// The generator's construction of a hand (bone axes and anatomical nails for the surface);
+// its joints as the one skeleton type with the one frame rule are JointSkeleton's.
 struct HandSkeleton {
   std::array<glm::dvec3, kJointCount> joints{};       // joint centres (bone pivots, mid thickness), mm
   std::array<glm::dvec3, kJointCount> bone_axis{};    // unit axis of the bone that starts at the joint (0 at tips and wrist)
@@ -40,5 +43,11 @@ std::array<double, kJointCount> NominalBoneLengthsMm();
 // Forward kinematics of params' pose, with cross-sections and lateral positions scaled by
 // lateral_scale (GenerateHand solves it so that the surface breadth matches the request).
 HandSkeleton BuildSkeleton(const HandParams& params, double lateral_scale);
+
+// The generated hand as play, sim and the rig see it: its joints (mirrored in x for a left hand,
+// as the generator mirrors its output) in the one skeleton type, framed by the one rule
+// (compute/joint_frames.h). The rig of this hand's truth binds these joints and frames, so
+// simulating this skeleton and playing the model agree.
+::handrig::HandSkeleton JointSkeleton(const HandSkeleton& skeleton, Handedness hand = Handedness::Right);
 
 }  // namespace handrig::synth
