@@ -50,6 +50,7 @@ set_tests_properties(fuzz_parsers PROPERTIES LABELS fuzz TIMEOUT 900)
 handrig_test(synth_test SOURCES synth_test.cpp LIBS handrig_synth handrig_io_report handrig_io_mesh)
 handrig_test(synth_variants_test SOURCES synth_variants_test.cpp LIBS handrig_synth handrig_landmark_accuracy)
 handrig_test(report_test SOURCES report_test.cpp LIBS handrig_io_report nlohmann_json::nlohmann_json)
+handrig_test(keypoints_test SOURCES keypoints_test.cpp LIBS handrig_io_report nlohmann_json::nlohmann_json)
 
 # CAN: wire protocol, transports, assembler.
 handrig_test(can_protocol_test SOURCES can_protocol_test.cpp LIBS handrig_io_can)

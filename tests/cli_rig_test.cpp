@@ -14,6 +14,7 @@
 
 #include "io/gltf/hand_model_glb.h"
 #include "tests/cli_run.h"
+#include "compute/keypoints.h"
 #include "io/report/report.h"
 
 namespace fs = std::filesystem;
@@ -220,6 +221,44 @@ TEST_F(CliRig, CompressionNoneWritesPlainBuffersForTheModelAndThePlaybackCopy) {
   // Without -o there is nothing to compress.
   EXPECT_EQ(Handrig("rig " + (dir_ / "right.ply").string() + " --compression none").code, 2);
   EXPECT_EQ(Handrig("rig " + (dir_ / "right.ply").string() + " -o " + none.string() + " --compression zip").code, 2);
+}
+
+// --keypoints: the report and the model's extras also carry the joints in another convention's
+// order; an unknown convention is a usage error that writes nothing.
+TEST_F(CliRig, KeypointsGoIntoTheReportAndTheModelsExtras) {
+  const fs::path report = dir_ / "kp21.json", model = dir_ / "kp21.glb";
+  const CommandRun r = Handrig("rig " + (dir_ / "right.ply").string() + " --report " + report.string() + " -o " +
+                               model.string() + " --compression none --keypoints 21");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto j = nlohmann::json::parse(std::ifstream(report));
+  ASSERT_EQ(j["keypoints"]["convention"], "21");
+  ASSERT_EQ(j["keypoints"]["points"].size(), 21u);
+  EXPECT_EQ(j["keypoints"]["names"][9], "MIDDLE_FINGER_MCP");
+  EXPECT_EQ(j["keypoints"]["points"][9], j["joints"]["middle-finger-phalanx-proximal"]);
+  EXPECT_EQ(j["keypoints"]["points"][20], j["joints"]["pinky-finger-tip"]);
+  EXPECT_EQ(handrig::io::ReadReportJson(report.string()).keypoints, handrig::KeypointConvention::Keypoints21);
+  const auto extras = nlohmann::json::parse(handrig::io::ReadHandModelGlb(model.string()).extras_json);
+  EXPECT_EQ(extras["keypoints"], j["keypoints"]);
+
+  const fs::path openxr = dir_ / "kp-openxr.json";
+  ASSERT_EQ(Handrig("rig " + (dir_ / "right.ply").string() + " --report " + openxr.string() + " --keypoints openxr").code, 0);
+  const auto o = nlohmann::json::parse(std::ifstream(openxr));
+  ASSERT_EQ(o["keypoints"]["points"].size(), 26u);
+  EXPECT_EQ(o["keypoints"]["names"][0], "XR_HAND_JOINT_PALM_EXT");
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_NEAR(o["keypoints"]["points"][0][k].get<double>(),
+                0.5 * (o["joints"]["middle-finger-metacarpal"][k].get<double>() +
+                       o["joints"]["middle-finger-phalanx-proximal"][k].get<double>()), 1e-9);
+  }
+
+  for (const char* bad : {"26", "mediapipe", "''", "OPENXR"}) {
+    const fs::path none = dir_ / "kp-bad.json";
+    const CommandRun b = Handrig("rig " + (dir_ / "right.ply").string() + " --report " + none.string() + " --keypoints " + bad);
+    EXPECT_EQ(b.code, 2) << bad << ": " << b.output;
+    EXPECT_NE(b.output.find("--keypoints"), std::string::npos) << b.output;
+    EXPECT_NE(b.output.find("openxr"), std::string::npos) << "names the choices: " << b.output;
+    EXPECT_FALSE(fs::exists(none)) << bad;
+  }
 }
 
 }  // namespace

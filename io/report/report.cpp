@@ -5,8 +5,10 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <optional>
 #include <set>
 #include <sstream>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -19,7 +21,7 @@ using nlohmann::json;
 using nlohmann::ordered_json;
 
 constexpr std::string_view kReserved[] = {"units",          "frame",           "hand",      "device",
-                                          "joints",         "fingers",         "to_paper_frame",
+                                          "joints",         "keypoints",       "fingers",   "to_paper_frame",
                                           "measurements_mm", "timings_ms",      "peak_rss_mb"};
 
 bool IsReserved(const std::string& key) {
@@ -147,6 +149,18 @@ std::string ReportToJson(const LandmarksReport& report) {
     joints[std::string(kJointNames[i])] = Point(lm.joints[i], "joints." + std::string(kJointNames[i]));
   }
   j["joints"] = std::move(joints);
+  if (report.keypoints != KeypointConvention::WebXR) {
+    // Arrays in the convention's order: how the datasets and tools store them.
+    const std::vector<std::string_view> names = KeypointNames(report.keypoints);
+    const std::vector<glm::dvec3> points = KeypointPositions(report.keypoints, lm.joints);
+    ordered_json k = ordered_json::object();
+    k["convention"] = KeypointConventionName(report.keypoints);
+    k["names"] = names;
+    ordered_json p = ordered_json::array();
+    for (size_t i = 0; i < points.size(); ++i) p.push_back(Point(points[i], "keypoints." + std::string(names[i])));
+    k["points"] = std::move(p);
+    j["keypoints"] = std::move(k);
+  }
   ordered_json fingers = ordered_json::object();
   for (int f = 0; f < kFingerCount; ++f) {
     const std::string name(kFingerNames[f]);
@@ -249,6 +263,30 @@ LandmarksReport ReportFromJson(std::string_view text, const std::string& source)
   for (int i = 0; i < kJointCount; ++i) {
     const std::string name(kJointNames[i]);
     lm.joints[i] = r.Point(r.Member(joints, name, "joints"), "joints." + name);
+  }
+
+  if (const auto it = j.find("keypoints"); it != j.end()) {
+    const ordered_json& k = r.Object(*it, "keypoints");
+    const std::string convention = r.String(r.Member(k, "convention", "keypoints"), "keypoints.convention");
+    const std::optional<KeypointConvention> c = KeypointConventionByName(convention);
+    if (!c || *c == KeypointConvention::WebXR) {
+      r.Fail("keypoints.convention", "\"" + convention + "\" is unknown: expected openxr or 21 (webxr is \"joints\")");
+    }
+    const std::vector<std::string_view> names = KeypointNames(*c);
+    const ordered_json& n = r.Member(k, "names", "keypoints");
+    const ordered_json& p = r.Member(k, "points", "keypoints");
+    if (!n.is_array() || n.size() != names.size()) {
+      r.Fail("keypoints.names", "expected the " + std::to_string(names.size()) + " " + convention + " names, got " + Reader::Describe(n));
+    }
+    if (!p.is_array() || p.size() != names.size()) {
+      r.Fail("keypoints.points", "expected " + std::to_string(names.size()) + " points, got " + Reader::Describe(p));
+    }
+    for (size_t i = 0; i < names.size(); ++i) {
+      const std::string where = "keypoints.names[" + std::to_string(i) + "]";
+      if (r.String(n[i], where) != names[i]) r.Fail(where, "expected \"" + std::string(names[i]) + "\", got " + Reader::Describe(n[i]));
+      r.Point(p[i], "keypoints.points[" + std::to_string(i) + "]");
+    }
+    out.keypoints = *c;
   }
 
   const ordered_json& fingers = r.Object(r.Member(j, "fingers", ""), "fingers");

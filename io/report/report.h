@@ -2,6 +2,7 @@
 // truth, by `handrig generate --truth` (same schema, so tools compare them directly):
 // {"units":"mm","frame":"input","hand":"right","device":"<Vulkan device name or cpu>",
 //  "joints":{"wrist":[x,y,z], ... all 25 WebXR names ...},
+//  "keypoints":{"convention":"openxr"|"21","names":[..],"points":[[x,y,z],..]} (only when not webxr),
 //  "fingers":{"thumb":{"tip":[x,y,z],"roots":[[x,y,z],[x,y,z]]}, ... index, middle, ring, little},
 //  "to_paper_frame":[16 numbers, row-major 4x4],
 //  "measurements_mm":{"hand_length":..,"hand_breadth":..,"thumb_length":.., ... "little_length":..},
@@ -14,6 +15,7 @@
 #include <string>
 #include <string_view>
 
+#include "compute/keypoints.h"
 #include "compute/landmarks.h"
 
 namespace handrig::io {
@@ -31,6 +33,8 @@ struct LandmarksReport {
   std::map<std::string, double> timings_ms;  // stage name -> milliseconds
   std::map<std::string, double> peak_rss_mb;  // stage name -> the process's peak resident memory during it (MB); empty: not measured
   std::string extras_json = "{}";            // a JSON object whose members are written at top level (e.g. "generator")
+  // The joints also in another convention's order and names ("keypoints"); WebXR: "joints" alone.
+  KeypointConvention keypoints = KeypointConvention::WebXR;
 };
 
 // Measurements every report carries.
@@ -44,7 +48,9 @@ LandmarksReport ReportFromJson(std::string_view text, const std::string& source)
 // Atomic write: a temporary file in the same folder, renamed over path once complete.
 void WriteReportJson(const std::string& path, const LandmarksReport& report);
 // Reads and validates everything (all 25 joints, 5 fingers with a tip and two roots, finite
-// numbers, known units/frame/hand, 16 numbers in to_paper_frame, the required measurements).
+// numbers, known units/frame/hand, 16 numbers in to_paper_frame, the required measurements,
+// and "keypoints" where present: a known convention with its names in its order, one finite
+// point each).
 LandmarksReport ReadReportJson(const std::string& path);
 
 }  // namespace handrig::io

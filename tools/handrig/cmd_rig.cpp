@@ -31,6 +31,7 @@ struct RigOptions {
   size_t target_vertices = 0;  // --target-vertices N
   std::string weights = "auto";  // --weights auto|gpu|cpu
   std::string compression = "draco";  // --compression draco|none
+  std::string keypoints = "webxr";    // --keypoints webxr|openxr|21
 };
 
 LandmarkOptions ToLandmarkOptions(const RigOptions& o) {
@@ -61,6 +62,7 @@ void RunRig(const RigOptions& o, Globals& globals) {
   request.target_vertices = o.target_vertices;
   request.weights = o.weights;
   request.compress = o.compression == "draco";
+  request.keypoints = *KeypointConventionByName(o.keypoints);  // checked by the option
   request.landmarks = ToLandmarkOptions(o);
   request.measure_memory = true;
   auto ctx = OpenDevice(globals);
@@ -133,6 +135,12 @@ void AddRigCommand(CLI::App& app, Globals& globals) {
       ->check(CLI::IsMember({"draco", "none"}))
       ->default_val("draco")
       ->needs(output);
+  cmd->add_option("--keypoints", opts->keypoints,
+                  "the joints also as another convention's keypoints, in the report and the model's extras: webxr "
+                  "(the 25 \"joints\" alone), openxr (26, XR_HAND_JOINT_*: a palm joint first), 21 (MediaPipe, "
+                  "OpenPose, FreiHAND: wrist, then per finger CMC/MCP..tip)")
+      ->check(CLI::IsMember({"webxr", "openxr", "21"}))
+      ->default_val("webxr");
   cmd->callback([opts, &globals] { RunRig(*opts, globals); });
 }
 

@@ -37,6 +37,7 @@ io::LandmarksReport MakeReport(const LoadedScan& scan, const RigRequest& request
   report.device = d.device;
   report.timings_ms = result.timings_ms;
   report.peak_rss_mb = result.peak_rss_mb;
+  report.keypoints = request.keypoints;
   nlohmann::json extras;
   extras["source"] = io::ValidUtf8(std::filesystem::path(scan.path).filename().string());  // JSON text is UTF-8
   extras["mode"] = request.landmarks.mode == LandmarkMode::Paper ? "paper" : "default";

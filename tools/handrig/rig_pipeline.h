@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "compute/keypoints.h"
 #include "compute/landmark_finder.h"
 #include "compute/rig/rig.h"
 #include "engine/context.h"
@@ -28,6 +29,7 @@ struct RigRequest {
   size_t target_vertices = 0;            // > 0: also MODEL.playback.glb, simplified to about this many vertices
   std::string weights = "auto";          // skin weights on: gpu | cpu | auto (the GPU unless the Vulkan device is a CPU)
   bool compress = true;                  // --compression draco (true) | none: plain glTF buffers, model and playback copy
+  KeypointConvention keypoints = KeypointConvention::WebXR;  // --keypoints: also in this order and naming (report and extras)
   std::map<std::string, std::string> report_extras;  // extra top-level report members (JSON text), e.g. the input hash
   bool measure_memory = false;           // the process's peak resident memory per stage into the report (one scan at a time)
 };
