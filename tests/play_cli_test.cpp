@@ -21,6 +21,8 @@
 #include "compute/rig/rig.h"
 #include "io/gltf/glb_container.h"
 #include "io/gltf/hand_model_glb.h"
+#include "io/gltf/take_glb.h"
+#include "tests/bvh_reader.h"
 #include "tests/rig_test_hands.h"
 
 #include <glm/gtc/quaternion.hpp>
@@ -298,6 +300,91 @@ TEST_F(PlayCli, CalibrationMakesTheFirstSampleTheRestPose) {
     EXPECT_NEAR(lines[0]["joints"][j]["flexion_deg"].get<double>(), 0.0, 0.05) << kJointNames[j];
     EXPECT_NEAR(lines[0]["joints"][j]["abduction_deg"].get<double>(), 0.0, 0.05) << kJointNames[j];
   }
+}
+
+// Joint positions (mm) of a glTF take at a key: its node transforms down the model's parents.
+std::array<glm::dvec3, kJointCount> TakePositionsMm(const io::HandModel& model, const io::Take& take, size_t key) {
+  std::array<glm::dmat4, kJointCount> world;
+  std::array<glm::dvec3, kJointCount> out;
+  for (int j = 0; j < kJointCount; ++j) {
+    const float* t = &take.translations[(key * kJointCount + j) * 3];
+    const float* r = &take.rotations[(key * kJointCount + j) * 4];
+    glm::dmat4 local = glm::mat4_cast(glm::normalize(glm::dquat(r[3], r[0], r[1], r[2])));
+    local[3] = glm::dvec4(t[0], t[1], t[2], 1.0);
+    world[j] = model.joints[j].parent < 0 ? local : world[model.joints[j].parent] * local;
+    out[j] = glm::dvec3(world[j][3]) * 1000.0;
+  }
+  return out;
+}
+
+double WorstBvhDistanceMm(const test::Bvh& bvh, size_t frame, const std::array<glm::dvec3, kJointCount>& gltf) {
+  const auto p = bvh.Positions(frame);
+  double worst = 0;
+  for (int j = 0; j < kJointCount; ++j) worst = std::max(worst, glm::length(p.at(bvh.Find(std::string(kJointNames[j]))) - gltf[j]));
+  return worst;
+}
+
+std::string ReadText(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), {});
+}
+
+// BVH takes: `play --record TAKE.bvh` and `convert TAKE.glb -o TAKE.bvh`; the BVH's forward
+// kinematics (the tests' own reader) lands every joint within 0.1 mm of the glTF take's.
+TEST_F(PlayCli, RecordsAndConvertsBvhTakes) {
+  const fs::path log = dir_ / "bvh.log", glb = dir_ / "bvh-take.glb", converted = dir_ / "bvh-converted.bvh",
+                 recorded = dir_ / "bvh-recorded.bvh", stats = dir_ / "bvh-stats.json";
+  ASSERT_EQ(Handrig("sim --model " + model().string() + " --to " + log.string() + " --duration 0.5 --motion grasp").code, 0);
+  CommandRun r = Handrig("play --model " + model().string() + " --source " + log.string() + " --record " + glb.string() +
+                         " --compression none");
+  ASSERT_EQ(r.code, 0) << r.output;
+  r = Handrig("convert " + glb.string() + " -o " + converted.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("BVH"), std::string::npos) << r.output;
+  const std::vector<uint8_t> bytes = [&] {
+    const std::string t = ReadText(glb);
+    return std::vector<uint8_t>(t.begin(), t.end());
+  }();
+  const io::HandModel take_model = io::DecodeHandModelGlb(bytes, glb.string());
+  const io::Take take = *io::DecodeTakeGlb(bytes, take_model, glb.string());
+  const test::Bvh bvh = test::ParseBvh(ReadText(converted));
+  ASSERT_EQ(bvh.joints.size(), size_t(kJointCount));
+  ASSERT_EQ(bvh.frames.size(), take.key_count());
+  ASSERT_GT(take.key_count(), 10u);
+  double worst = 0;
+  for (size_t k = 0; k < take.key_count(); ++k) worst = std::max(worst, WorstBvhDistanceMm(bvh, k, TakePositionsMm(take_model, take, k)));
+  EXPECT_LT(worst, 0.1) << "mm";
+  EXPECT_NEAR(bvh.frame_time, (take.times.back() - take.times.front()) / (take.key_count() - 1), 1e-6);
+
+  // Recorded straight from play: one frame per skinned sample, the same skeleton.
+  r = Handrig("play --model " + model().string() + " --source " + log.string() + " --record " + recorded.string() +
+              " --stats " + stats.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const test::Bvh live = test::ParseBvh(ReadText(recorded));
+  const auto s = nlohmann::json::parse(std::ifstream(stats));
+  EXPECT_EQ(live.frames.size(), s["skinned"].get<size_t>());
+  ASSERT_EQ(live.joints.size(), bvh.joints.size());
+  for (size_t j = 0; j < bvh.joints.size(); ++j) {
+    EXPECT_EQ(live.joints[j].name, bvh.joints[j].name);
+    EXPECT_LT(glm::length(live.joints[j].offset - bvh.joints[j].offset), 1e-6) << live.joints[j].name;
+  }
+
+  // Usage and input errors: no output either way.
+  const fs::path none = dir_ / "bvh-none.bvh";
+  r = Handrig("convert " + model().string() + " -o " + none.string());
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_NE(r.output.find("no take"), std::string::npos) << r.output;
+  r = Handrig("convert " + glb.string() + " -o " + none.string() + " --compression none");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("no mesh to compress"), std::string::npos) << r.output;
+  r = Handrig("convert " + glb.string() + " -o " + (dir_ / "x.glb").string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("--compression"), std::string::npos) << r.output;
+  r = Handrig("play --model " + model().string() + " --source " + log.string() + " --record " + none.string() +
+              " --compression none");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_FALSE(fs::exists(none));
+  EXPECT_FALSE(fs::exists(dir_ / "x.glb"));
 }
 
 TEST_F(PlayCli, BadInputGetsAClearError) {

@@ -17,7 +17,7 @@ add_subdirectory(sim)
 target_sources(handrig PRIVATE handrig/cmd_sim.cpp handrig/cmd_can_decode.cpp handrig/cmd_can_capacity.cpp)
 target_link_libraries(handrig PRIVATE handrig_sim handrig_io_can nlohmann_json::nlohmann_json)
 target_sources(handrig PRIVATE handrig/cmd_inspect.cpp handrig/cmd_convert.cpp)
-target_link_libraries(handrig PRIVATE handrig_io_gltf nlohmann_json::nlohmann_json)
+target_link_libraries(handrig PRIVATE handrig_io_gltf handrig_io_bvh nlohmann_json::nlohmann_json)
 # rig -o (the rigged model) and --figures.
 target_link_libraries(handrig PRIVATE handrig_rig handrig_figures)
 # batch: folders of scans through a load / device / encode pipeline; SHA-256 of inputs for resuming.

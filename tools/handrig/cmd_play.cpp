@@ -17,6 +17,7 @@
 #include "compute/play/skin_pass.h"
 #include "engine/offscreen_renderer.h"
 #include "io/can/output_file.h"
+#include "io/bvh/take_bvh.h"
 #include "io/gltf/hand_model_glb.h"
 #include "io/gltf/take_glb.h"
 #include "tools/figures/png_file.h"
@@ -213,8 +214,17 @@ void RunPlay(const PlayArgs& a, Globals& globals) {
   if (poses) poses->Commit();
   if (!a.record.empty()) {
     if (take.times.empty()) throw std::runtime_error("play: nothing was skinned, so there is no take to write to " + a.record);
-    io::WriteTakeGlb(a.record, model, take, {.compress = a.compression == "draco"});
-    spdlog::info("wrote {} ({} keys, {:.2f} s)", a.record, take.times.size(), take.times.back());
+    if (io::IsBvhPath(a.record)) {
+      const io::BvhStats bvh = io::WriteTakeBvh(a.record, model, take);
+      spdlog::info("wrote {} (BVH: {} frames of {:.4f} s, 25 joints, mm)", a.record, bvh.frames, bvh.frame_time_s);
+      if (bvh.max_time_offset_s > 0.5 * bvh.frame_time_s) {
+        spdlog::warn("{}: the samples were unevenly spaced (up to {:.3f} s off a fixed frame time); BVH frames are "
+                     "evenly spaced (the .glb take keeps each sample's time)", a.record, bvh.max_time_offset_s);
+      }
+    } else {
+      io::WriteTakeGlb(a.record, model, take, {.compress = a.compression == "draco"});
+      spdlog::info("wrote {} ({} keys, {:.2f} s)", a.record, take.times.size(), take.times.back());
+    }
   }
 
   const PlaySourceStats& s = source.stats();
@@ -269,8 +279,9 @@ void AddPlayCommand(CLI::App& app, Globals& globals) {
       ->capture_default_str();
   cmd->add_option("--skinning", args->skinning, "lbs (linear blend) or dqs (dual quaternion)")->capture_default_str();
   auto* record = cmd->add_option("--record", args->record,
-                                 "write the take: the model with a glTF animation of the skinned samples (.glb)");
-  cmd->add_option("--compression", args->compression, "the take's mesh: draco or none (plain glTF buffers; see rig)")
+                                 "write the take: the model with a glTF animation of the skinned samples (.glb), "
+                                 "or the skeleton's motion as BVH (.bvh: one frame per skinned sample)");
+  auto* compression = cmd->add_option("--compression", args->compression, "the take's mesh: draco or none (plain glTF buffers; see rig)")
       ->check(CLI::IsMember({"draco", "none"}))
       ->default_val("draco")
       ->needs(record);
@@ -283,7 +294,12 @@ void AddPlayCommand(CLI::App& app, Globals& globals) {
                 "take the first complete sample as the reference pose (the scan pose): it fixes each sensor's "
                 "offset from its bone");
   cmd->add_option("--duration", args->duration, "stop a live source after this many seconds (0: until Ctrl-C)");
-  cmd->callback([args, &globals] { RunPlay(*args, globals); });
+  cmd->callback([args, compression, &globals] {
+    if (compression->count() > 0 && io::IsBvhPath(args->record)) {
+      throw CLI::ValidationError("--compression", "a .bvh take has no mesh to compress");
+    }
+    RunPlay(*args, globals);
+  });
 }
 
 }  // namespace handrig::cli
