@@ -113,6 +113,9 @@ handrig_test(gltf_inspect_test SOURCES gltf_inspect_test.cpp LIBS handrig_io_glt
 # --compression none|draco and `handrig convert` (models and takes, hostile input).
 handrig_test(gltf_convert_test SOURCES gltf_convert_test.cpp LIBS handrig_io_gltf nlohmann_json::nlohmann_json)
 handrig_test(bvh_take_test SOURCES bvh_take_test.cpp LIBS handrig_io_bvh handrig_io_gltf nlohmann_json::nlohmann_json)
+# Blender acceptance (label `blender`: Debian's blender, installed by tools/setup.sh --with-blender; skips without).
+handrig_test(blender_test SOURCES blender_test.cpp LIBS handrig_play handrig_io_gltf nlohmann_json::nlohmann_json LABELS blender)
+target_compile_definitions(blender_test PRIVATE HANDRIG_BUILD_DIR="${CMAKE_BINARY_DIR}")
 # Client acceptance (tests/web: npm tools + Debian's Chromium, installed by tools/setup.sh --with-web).
 find_program(HANDRIG_NODE_EXECUTABLE node)
 handrig_test(gltf_web_test SOURCES gltf_web_test.cpp LIBS handrig_io_gltf nlohmann_json::nlohmann_json LABELS web)

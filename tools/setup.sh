@@ -1,12 +1,15 @@
 #!/usr/bin/env bash
 # Installs handrig's build and test dependencies from Debian 12's apt (idempotent).
-# Usage: tools/setup.sh [--with-web]   (--with-web also installs Chromium + npm test tools)
+# Usage: tools/setup.sh [--with-web] [--with-blender]   (--with-web also installs Chromium + npm
+# test tools; --with-blender Debian's Blender 3.4 for the headless Blender acceptance test)
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 with_web=0
+with_blender=0
 for arg in "$@"; do
   case "$arg" in
     --with-web) with_web=1 ;;
+    --with-blender) with_blender=1 ;;
     *) echo "setup: unknown option $arg" >&2; exit 2 ;;
   esac
 done
@@ -36,6 +39,10 @@ packages+=(fonts-dejavu-core)
 command -v npm >/dev/null 2>&1 || packages+=(nodejs npm)
 # Client acceptance tests (tests/web): headless Chromium from Debian, driven by playwright-core.
 if [ "$with_web" -eq 1 ]; then packages+=(chromium); fi
+# The Blender acceptance test (tests/blender): Debian's blender (3.4, with its glTF and BVH
+# importers; about 120 MB), run headless, and NumPy, which its glTF importer imports but the
+# package does not depend on. Without them the test skips and says so.
+if [ "$with_blender" -eq 1 ]; then packages+=(blender python3-numpy); fi
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
