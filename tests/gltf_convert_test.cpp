@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -342,6 +343,60 @@ TEST_F(GltfConvert, HostileInputFailsCleanlyWithoutOutput) {
   EXPECT_EQ(convert(good, out_dir / "out.glb", " --compression zip").code, 2);
   EXPECT_EQ(Handrig("convert " + good.string() + " --compression none").code, 2);
   ExpectNothingWritten(out_dir, "out.glb");
+}
+
+// convert TAKE.glb -o TAKE.bvh refuses takes BVH cannot carry, and leaves no file: NaN keys,
+// zero frames, stretching bones.
+TEST_F(GltfConvert, HostileTakesToBvhFailCleanlyWithoutOutput) {
+  const fs::path out_dir = dir_ / "hostile-bvh";
+  fs::create_directories(out_dir);
+  const io::HandModel model = test::MakeTestHand();
+  const fs::path stretching = dir_ / "stretching-take.glb";
+  io::WriteTakeGlb(stretching.string(), model, MakeTake(model, 4), {.compress = false});  // bones grow 1 mm a key
+  auto convert = [&](const fs::path& in) { return Handrig("convert '" + in.string() + "' -o '" + (out_dir / "take.bvh").string() + "'"); };
+  CommandRun r = convert(stretching);
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_NE(r.output.find("stretching-take.glb: BVH: key 1: joint"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("a stretching bone; nothing written"), std::string::npos) << r.output;
+  ExpectNothingWritten(out_dir, "take.bvh");
+
+  const std::vector<uint8_t> bytes = ReadBytes(stretching);
+  const io::GlbChunks c = io::ParseGlbContainer(bytes, "take");
+  const json gltf = json::parse(c.json);
+  // A NaN in the last rotation key.
+  {
+    const json& sampler = gltf["animations"][0]["samplers"][1];
+    const json& accessor = gltf["accessors"][sampler["output"].get<int>()];
+    const size_t at = gltf["bufferViews"][accessor["bufferView"].get<int>()].value("byteOffset", size_t{0}) +
+                      accessor.value("byteOffset", size_t{0}) + (accessor["count"].get<size_t>() - 1) * 16;
+    std::vector<uint8_t> bin(c.bin.begin(), c.bin.end());
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    std::memcpy(&bin[at], &nan, 4);
+    WriteBytes(dir_ / "nan-take.glb", io::BuildGlbContainer(c.json, bin));
+    r = convert(dir_ / "nan-take.glb");
+    EXPECT_EQ(r.code, 1) << r.output;
+    EXPECT_NE(r.output.find("nan-take.glb"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("finite"), std::string::npos) << r.output;
+    ExpectNothingWritten(out_dir, "take.bvh");
+  }
+  // Zero frames: every animation accessor empty.
+  {
+    json changed = gltf;
+    for (const json& sampler : changed["animations"][0]["samplers"]) {
+      for (const char* end : {"input", "output"}) {
+        json& a = changed["accessors"][sampler[end].get<int>()];
+        a["count"] = 0;
+        a.erase("min");
+        a.erase("max");
+      }
+    }
+    WriteBytes(dir_ / "empty-take.glb", io::BuildGlbContainer(changed.dump(), c.bin));
+    r = convert(dir_ / "empty-take.glb");
+    EXPECT_EQ(r.code, 1) << r.output;
+    EXPECT_NE(r.output.find("empty-take.glb"), std::string::npos) << r.output;
+    ExpectNothingWritten(out_dir, "take.bvh");
+    EXPECT_NE(r.output.find("count: is missing or 0"), std::string::npos) << r.output;
+  }
 }
 
 }  // namespace
