@@ -127,6 +127,13 @@ TEST_F(CliBatch, CompressionNoneWritesPlainModelsAndCountsAsASetting) {
   EXPECT_EQ(Statuses(ReadJson(out / "summary.json")).at("hand"), "done");
   EXPECT_GT(fs::file_size(out / "hand.glb"), 0u);
   EXPECT_LT(fs::file_size(out / "hand.glb"), bytes.size() / 3) << "Draco again";
+  // --keypoints is a setting too: another convention redoes the scan, into report and extras.
+  r = Handrig("batch " + in.string() + " -o " + out.string() + " --no-figures --keypoints 21");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(Statuses(ReadJson(out / "summary.json")).at("hand"), "done");
+  EXPECT_EQ(ReadJson(out / "hand.json")["keypoints"]["points"].size(), 21u);
+  EXPECT_EQ(json::parse(handrig::io::ReadHandModelGlb((out / "hand.glb").string()).extras_json)["keypoints"]["convention"], "21");
+  EXPECT_EQ(Handrig("batch " + in.string() + " -o " + out.string() + " --keypoints 22").code, 2);
 }
 
 // Killed (SIGKILL) once the first scan is complete, then run again: every scan ends up done

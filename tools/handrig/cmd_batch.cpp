@@ -58,6 +58,7 @@ struct BatchOptions {
   std::string units = "auto";      // --units
   std::string weights = "auto";    // --weights
   std::string compression = "draco";  // --compression draco|none
+  std::string keypoints = "webxr";    // --keypoints webxr|openxr|21
 };
 
 // Ctrl-C / SIGTERM: finish the scans in flight, start no new one; a second signal exits at once
@@ -131,6 +132,7 @@ json Settings(const BatchOptions& o) {
             {"mode", o.mode}, {"units", o.units}};
   // Only when not the default: outputs of earlier versions (Draco, no key) stay up to date.
   if (o.compression != "draco") s["compression"] = o.compression;
+  if (o.keypoints != "webxr") s["keypoints"] = o.keypoints;
   return s;
 }
 
@@ -454,6 +456,7 @@ int RunBatch(const BatchOptions& o, Globals& globals) {
       item.request.target_vertices = o.target_vertices;
       item.request.weights = o.weights;
       item.request.compress = o.compression == "draco";
+      item.request.keypoints = *KeypointConventionByName(o.keypoints);  // checked by the option
       item.request.report_extras["input_sha256"] = json(row.sha256).dump();
       item.request.report_extras["batch_settings"] = settings.dump();
       item.scan = LoadScan(scans[i].path.string());
@@ -595,6 +598,9 @@ void AddBatchCommand(CLI::App& app, Globals& globals) {
   cmd->add_option("--compression", o->compression, "draco or none (see rig)")
       ->check(CLI::IsMember({"draco", "none"}))
       ->default_val("draco");
+  cmd->add_option("--keypoints", o->keypoints, "webxr, openxr or 21: the joints also in that convention (see rig)")
+      ->check(CLI::IsMember({"webxr", "openxr", "21"}))
+      ->default_val("webxr");
   cmd->callback([o, &globals] { globals.exit_code = RunBatch(*o, globals); });
 }
 
