@@ -28,7 +28,6 @@ struct ConvertOptions {
   std::string compression;            // --compression draco|none (.glb outputs only)
 };
 
-
 std::vector<uint8_t> ReadWhole(const std::string& path) {
   std::ifstream file(path, std::ios::binary | std::ios::ate);
   if (!file) throw io::ModelError(path + ": cannot open: " + std::strerror(errno));
@@ -91,14 +90,13 @@ void RunConvert(const ConvertOptions& o, Globals& globals) {
 
 void AddConvertCommand(CLI::App& app, Globals& globals) {
   auto opts = std::make_shared<ConvertOptions>();
-  auto* cmd = app.add_subcommand("convert", "write a hand model or take (.glb) again, Draco-compressed or with plain glTF buffers");
+  auto* cmd = app.add_subcommand("convert", "write a hand model or take (.glb) again, Draco-compressed or with plain glTF buffers, or a take as BVH");
   cmd->add_option("input", opts->input, "the model or take (.glb from rig, batch or play --record)")->required();
   cmd->add_option("-o,--output", opts->output,
                   "the converted file, written atomically: .glb, or .bvh (a take's motion as BVH)")->required();
   cmd->add_option("--compression", opts->compression,
                   "draco: KHR_draco_mesh_compression; none: plain glTF buffers (importers without Draco); .glb only")
       ->check(CLI::IsMember({"draco", "none"}));
-
   cmd->callback([opts, &globals] {
     // Usage errors (exit status 2) before any file is read.
     if (io::IsBvhPath(opts->output) && !opts->compression.empty()) {
