@@ -50,6 +50,7 @@ set_tests_properties(fuzz_parsers PROPERTIES LABELS fuzz TIMEOUT 900)
 handrig_test(synth_test SOURCES synth_test.cpp LIBS handrig_synth handrig_io_report handrig_io_mesh)
 handrig_test(synth_variants_test SOURCES synth_variants_test.cpp LIBS handrig_synth handrig_landmark_accuracy)
 handrig_test(report_test SOURCES report_test.cpp LIBS handrig_io_report nlohmann_json::nlohmann_json)
+handrig_test(keypoints_test SOURCES keypoints_test.cpp LIBS handrig_io_report nlohmann_json::nlohmann_json)
 
 # CAN: wire protocol, transports, assembler.
 handrig_test(can_protocol_test SOURCES can_protocol_test.cpp LIBS handrig_io_can)
@@ -111,6 +112,10 @@ handrig_test(gltf_reader_test SOURCES gltf_reader_test.cpp LIBS handrig_io_gltf 
 handrig_test(gltf_inspect_test SOURCES gltf_inspect_test.cpp LIBS handrig_io_gltf nlohmann_json::nlohmann_json)
 # --compression none|draco and `handrig convert` (models and takes, hostile input).
 handrig_test(gltf_convert_test SOURCES gltf_convert_test.cpp LIBS handrig_io_gltf nlohmann_json::nlohmann_json)
+handrig_test(bvh_take_test SOURCES bvh_take_test.cpp LIBS handrig_io_bvh handrig_io_gltf nlohmann_json::nlohmann_json)
+# Blender acceptance (label `blender`: Debian's blender, installed by tools/setup.sh --with-blender; skips without).
+handrig_test(blender_test SOURCES blender_test.cpp LIBS handrig_play handrig_io_gltf nlohmann_json::nlohmann_json LABELS blender)
+target_compile_definitions(blender_test PRIVATE HANDRIG_BUILD_DIR="${CMAKE_BINARY_DIR}")
 # Client acceptance (tests/web: npm tools + Debian's Chromium, installed by tools/setup.sh --with-web).
 find_program(HANDRIG_NODE_EXECUTABLE node)
 handrig_test(gltf_web_test SOURCES gltf_web_test.cpp LIBS handrig_io_gltf nlohmann_json::nlohmann_json LABELS web)
