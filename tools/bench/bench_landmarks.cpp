@@ -7,7 +7,8 @@
 // - iwer: hands built on IWER's WebXR poses: all 25 joints against them.
 // Usage: bench_landmarks [--source generator|makehuman|iwer|all] [--hands N] [--held-back N]
 //        [--vertices V] [--iwer-vertices V] [--seed S] [--device cpu|auto] [--mode default|paper]
-//        [--stability] [--dump FILE] [-v]
+//        [--stability] [--dump FILE] [-v|-vv]
+// -vv also prints every joint's signed error along its bone, per hand.
 // --dump FILE writes, per hand, the finder's full answer (joints with 9 significant digits, the
 // joint sources, vertices and notes): a refactoring of the finder must leave it byte-identical.
 #include <algorithm>
@@ -32,8 +33,10 @@ namespace {
 
 constexpr const char* kUsage =
     "usage: bench_landmarks [--source generator|makehuman|iwer|all] [--hands N] [--held-back N] [--vertices V] "
-    "[--iwer-vertices V] [--seed S] [--device cpu|auto] [--mode default|paper] [--stability] [--dump FILE] [-v]\n";
+    "[--iwer-vertices V] [--seed S] [--device cpu|auto] [--mode default|paper] [--stability] [--dump FILE] [-v|-vv]\n";
 constexpr uint64_t kHeldBackSeed = 90'000;  // generator seeds nobody tunes on
+
+bool g_joint_errors = false;  // -vv
 
 void PrintHand(const bench::ScoredHand& r) {
   double worst_tip = 0, worst_along = 0;
@@ -50,6 +53,11 @@ void PrintHand(const bench::ScoredHand& r) {
               r.vertices, r.held_back ? ", held back" : "", r.ok ? (r.hand_right ? "ok" : "WRONG HAND") : r.error.c_str(),
               worst_tip, worst_along, worst >= 0 ? std::string(kJointNames[worst]).c_str() : "-", r.landmark_ms);
   for (const std::string& n : r.plausibility.notes) std::printf("      implausible: %s\n", n.c_str());
+  if (!g_joint_errors || !r.ok || !r.has_joint_truth) return;
+  // -vv: every joint's signed error along its bone, wrist first, then per finger CMC..tip.
+  std::printf("      along:");
+  for (int j = 0; j < kJointCount; ++j) std::printf("%s%+.1f", j == 1 || (j >= 5 && j % 5 == 0) ? " | " : " ", r.joints[j].along);
+  std::printf("\n");
 }
 
 // One hand's landmarks, as exactly as printf("%.9g") tells them, for --dump.
@@ -158,6 +166,7 @@ int main(int argc, char** argv) {
     else if (a == "--stability") stability = true;
     else if (a == "--dump") dump_path = next();
     else if (a == "-v") verbose = true;
+    else if (a == "-vv") verbose = g_joint_errors = true;
     else {
       std::fputs(kUsage, stderr);
       return 2;
