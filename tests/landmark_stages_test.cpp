@@ -117,6 +117,8 @@ std::unique_ptr<Chain> BuildChain() {
                     c->bases,     c->mean_edge, &kDefault,   &c->passes,   &c->profiles, &c->tips.tip_points}
       .Run();
   c->fingers = c->profiles.fingers;
+  std::array<bool, 5> touching{};
+  for (int f = 0; f < 5; ++f) touching[f] = !c->tips.free_parts[f].empty();
   JointsJob{c->framed,
             c->indices,
             &c->fingers,
@@ -128,7 +130,9 @@ std::unique_ptr<Chain> BuildChain() {
             &kDefault,
             &c->joints,
             &c->notes,
-            &c->tips.tip_points}
+            &c->tips.tip_points,
+            &c->lines.roots,
+            touching}
       .Run();
   PlausibilityJob{&c->joints.joints, c->joints.wrist, c->profiles.bases, &c->fingers, &kDefault, &c->notes}.Run();
   OutputJob{c->framed,

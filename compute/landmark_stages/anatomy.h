@@ -32,6 +32,28 @@ inline constexpr std::array<double, 5> kProximalToMiddle = [] {
 }();
 inline constexpr double kThumbProximalToDistal = kReferenceBoneLengthsMm[0].proximal / kReferenceBoneLengthsMm[0].distal;
 inline constexpr double kThumbMetacarpalToProximal = kReferenceBoneLengthsMm[0].metacarpal / kReferenceBoneLengthsMm[0].proximal;
+// How far each web lies distal of a finger's MCP, in lengths of that finger's proximal phalanx,
+// index..little, [0] the web on the radial side, [1] on the ulnar side; 0 where that root is the
+// finger's outer side, not a web. The palmar web spaces reach back to the MCP joints, and the
+// proximal third to half of each proximal phalanx lies inside the palm's outline; a web looks
+// lower from the finger whose MCP lies more distal (the middle's). Measured on the open hands of
+// the tuning sets of two sources that share no code (the generator: 0.53, 0.44 / 0.42, 0.56 /
+// 0.37, 0.54; IWER's joints: 0.44, 0.40 / 0.44, 0.58 / 0.30, 0.54), the mean of the two (the
+// little's: see below).
+inline constexpr std::array<std::array<double, 2>, 5> kWebAboveMcp = {{
+    {0.0, 0.0},    // thumb: its MCP is placed from the IP
+    {0.0, 0.49},   // index: the outer root, the index-middle web
+    {0.42, 0.43},  // middle
+    {0.57, 0.34},  // ring
+    {0.60, 0.0},   // little: the ring-little web, the outer root
+}};
+// Their spread between hands and sources (one standard deviation, in proximal phalanx lengths):
+// 0.04-0.07 within either set and up to 0.09 between them. The ring-little web varies most: 0.54 on
+// both sets, yet at 0.54 it put the little MCP 2-5 mm further distal than the phalanx ratio on the
+// generator's default webs and on MakeHuman's hands (whose little proximal phalanges then came out
+// shorter than published ratios allow), so it counts with 0.60 and twice the spread.
+inline constexpr std::array<double, 5> kWebAboveMcpSpread = {0.0, 0.09, 0.09, 0.09, 0.18};
+
 // Metacarpal lengths as shares of the hand length (wrist joint to middle fingertip, 185 mm).
 inline constexpr std::array<double, 5> kMetacarpalShare = [] {
   std::array<double, 5> a{};

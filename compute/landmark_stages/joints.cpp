@@ -28,6 +28,7 @@ bool JointsJob::Validate() const {
         fp.w_min.size() != fp.bins || fp.count.size() != fp.bins) {
       return false;
     }
+    if (webs && ((*webs)[f][0] >= n || (*webs)[f][1] >= n)) return false;
   }
   return true;
 }
@@ -315,7 +316,32 @@ void JointsJob::Run() const {
       const double s_lo = sj[1] - 0.75 * pp, s_hi = sj[1] - 0.15 * pp;
       dvec3 dir = dorsal_direction(s_lo, s_hi);
       if (glm::dot(dir, a) < std::cos(45.0 * kPi / 180.0)) dir = a;
-      joints[f][0] = pip - pp * dir;
+      // The webs say where the MCP lies independently of the PIP and DIP: each lies a share of the
+      // proximal phalanx distal of it (kWebAboveMcp, spread kWebAboveMcpSpread, 0.09-0.18),
+      // while the ratio above carries the spread of the phalanx ratio and any error of the middle
+      // phalanx (~0.17 of the phalanx). The two weigh in by their variances; where fingers touch,
+      // their webs are only where the contact ends (~0.15).
+      double length = pp;
+      if (webs) {
+        double sum = 0;
+        int n = 0;
+        for (int k = 0; k < 2; ++k) {
+          if (kWebAboveMcp[f][k] <= 0) continue;
+          sum += glm::dot(P((*webs)[f][k]) - o, a) - kWebAboveMcp[f][k] * pp;
+          ++n;
+        }
+        const double along = glm::dot(dir, a);
+        if (n > 0 && along > 0.5) {
+          const double s_ratio = glm::dot(pip - pp * dir - o, a), s_webs = sum / n;
+          const double sd_webs = touching[f] ? std::max(0.15, kWebAboveMcpSpread[f]) : kWebAboveMcpSpread[f];
+          const double var_ratio = 0.17 * 0.17, var_webs = sd_webs * sd_webs;
+          const double s_mcp = s_ratio + var_ratio / (var_ratio + var_webs) * (s_webs - s_ratio);
+          length = std::clamp((glm::dot(pip - o, a) - s_mcp) / along, 0.75 * pp_prior, 1.25 * pp_prior);
+          spdlog::trace("finger {} MCP along its line: {:.2f} by the phalanx ratio, {:.2f} by the webs{}", f, s_ratio, s_webs,
+                        touching[f] ? " (touching)" : "");
+        }
+      }
+      joints[f][0] = pip - length * dir;
       joints[f][1] = pip;
       joints[f][2] = dip;
       sj[0] = glm::dot(joints[f][0] - o, a);

@@ -37,6 +37,9 @@ struct JointsJob {
   JointsOutput* output = nullptr;                 // out
   std::vector<std::string>* notes = nullptr;      // out, optional: MCPs moved in, the wrist from proportions
   const std::array<dvec3, 5>* tip_points = nullptr;  // optional: the tips as points (TipsAndWebsJob), else the tip vertices'
+  const std::array<std::array<uint32_t, 2>, 5>* webs = nullptr;  // optional: the roots (FingerLinesJob), radial side first;
+                                                                 // the webs among them place the finger MCPs along the finger
+  std::array<bool, 5> touching{};                 // per finger: it touches a neighbour, so its webs are where the contact ends
 
   bool Validate() const;
   void Run() const;
