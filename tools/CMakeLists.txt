@@ -76,7 +76,7 @@ add_library(handrig_landmark_external STATIC bench/landmark_external.cpp)
 target_link_libraries(handrig_landmark_external PUBLIC handrig_landmark_accuracy handrig_testhands handrig_io_mesh)
 if(HANDRIG_BUILD_BENCHMARKS)
   add_executable(bench_landmarks bench/bench_landmarks.cpp)
-  target_link_libraries(bench_landmarks PRIVATE handrig_landmark_external spdlog::spdlog)
+  target_link_libraries(bench_landmarks PRIVATE handrig_landmark_external handrig_io_report spdlog::spdlog)
 endif()
 if(HANDRIG_BUILD_BENCHMARKS)
   # Draco hand-model files against Debian's draco_encoder/draco_decoder (package draco).

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -229,6 +230,19 @@ void JointsJob::Run() const {
       *weight = c.strength > 0 ? std::clamp((c.strength - 0.15) / 0.25, 0.0, 1.0) : 0.0;
       return prior + *weight * (c.s - prior);
     };
+    // Where the webs put a finger's MCP along its line, for a proximal phalanx `pp` long: each web
+    // lies kWebAboveMcp of it distal of the MCP (nothing for the thumb, or without webs).
+    auto mcp_by_webs = [&](double pp) -> std::optional<double> {
+      if (!webs || f == 0) return std::nullopt;
+      double sum = 0;
+      int n = 0;
+      for (int k = 0; k < 2; ++k) {
+        if (kWebAboveMcp[f][k] <= 0) continue;
+        sum += glm::dot(P((*webs)[f][k]) - o, a) - kWebAboveMcp[f][k] * pp;
+        ++n;
+      }
+      return n ? std::optional<double>(sum / n) : std::nullopt;
+    };
     std::array<double, 3> weight{};
     // Joint positions along the finger (s), proximal first: [0] MCP (thumb CMC), [1] PIP (thumb
     // MCP), [2] DIP (thumb IP).
@@ -240,7 +254,20 @@ void JointsJob::Run() const {
       const double dp = kDistalLength[f] * hand_scale, mp = kMiddleLength[f] * hand_scale;
       const double s_dip_prior = s_tip - dp;
       sj[2] = placed(best_cue(s_tip - 1.5 * dp, s_tip - 0.6 * dp), s_dip_prior, &weight[2]);
-      sj[1] = placed(best_cue(std::min(sj[2], s_dip_prior) - 1.45 * mp, sj[2] - 0.55 * mp), sj[2] - mp, &weight[1]);
+      // The PIP's window also lies within reach of the MCP the webs place (see below): a proximal
+      // phalanx of 0.7-1.3 times this hand's (0.5-1.5 where the finger touches a neighbour and its
+      // webs are only where the contact ends), so that a strong crease far out of place is not
+      // taken for the PIP where the DIP alone would allow it.
+      double pip_lo = std::min(sj[2], s_dip_prior) - 1.45 * mp, pip_hi = sj[2] - 0.55 * mp;
+      if (const auto s_webs = mcp_by_webs(kProximalToMiddle[f] * mp)) {
+        const double pp_prior = kProximalToMiddle[f] * mp, reach = touching[f] ? 0.5 : 0.3;
+        const double lo = std::max(pip_lo, *s_webs + (1.0 - reach) * pp_prior), hi = std::min(pip_hi, *s_webs + (1.0 + reach) * pp_prior);
+        if (hi - lo >= 0.3 * mp) {
+          pip_lo = lo;
+          pip_hi = hi;
+        }
+      }
+      sj[1] = placed(best_cue(pip_lo, pip_hi), sj[2] - mp, &weight[1]);
       // MCP: under the palm the skin shows it poorly (the knuckle is broad, the palmar side is
       // the palm's); its distance from the PIP follows the middle phalanx by the published
       // proximal/middle phalanx ratio.
@@ -322,17 +349,10 @@ void JointsJob::Run() const {
       // phalanx (~0.17 of the phalanx). The two weigh in by their variances; where fingers touch,
       // their webs are only where the contact ends (~0.15).
       double length = pp;
-      if (webs) {
-        double sum = 0;
-        int n = 0;
-        for (int k = 0; k < 2; ++k) {
-          if (kWebAboveMcp[f][k] <= 0) continue;
-          sum += glm::dot(P((*webs)[f][k]) - o, a) - kWebAboveMcp[f][k] * pp;
-          ++n;
-        }
+      if (const auto s_webs_opt = mcp_by_webs(pp)) {
         const double along = glm::dot(dir, a);
-        if (n > 0 && along > 0.5) {
-          const double s_ratio = glm::dot(pip - pp * dir - o, a), s_webs = sum / n;
+        if (along > 0.5) {
+          const double s_ratio = glm::dot(pip - pp * dir - o, a), s_webs = *s_webs_opt;
           const double sd_webs = touching[f] ? std::max(0.15, kWebAboveMcpSpread[f]) : kWebAboveMcpSpread[f];
           const double var_ratio = 0.17 * 0.17, var_webs = sd_webs * sd_webs;
           const double s_mcp = s_ratio + var_ratio / (var_ratio + var_webs) * (s_webs - s_ratio);

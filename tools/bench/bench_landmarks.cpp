@@ -7,7 +7,9 @@
 // - iwer: hands built on IWER's WebXR poses: all 25 joints against them.
 // Usage: bench_landmarks [--source generator|makehuman|iwer|all] [--hands N] [--held-back N]
 //        [--vertices V] [--iwer-vertices V] [--seed S] [--device cpu|auto] [--mode default|paper]
-//        [--stability] [--dump FILE] [-v|-vv]
+//        [--stability] [--dump FILE] [--save DIR] [-v|-vv]
+// --save DIR writes each generator hand as DIR/seed-N.ply with its truth DIR/seed-N.truth.json
+// (a landmarks report), to look into one hand with `handrig -vv rig`.
 // -vv also prints every joint's signed error along its bone, per hand.
 // --dump FILE writes, per hand, the finder's full answer (joints with 9 significant digits, the
 // joint sources, vertices and notes): a refactoring of the finder must leave it byte-identical.
@@ -22,6 +24,8 @@
 #include <spdlog/spdlog.h>
 
 #include "engine/context.h"
+#include "io/mesh/mesh_io.h"
+#include "io/report/report.h"
 #include "tools/bench/landmark_accuracy.h"
 #include "tools/bench/landmark_external.h"
 #include "tools/synth/generate.h"
@@ -33,7 +37,7 @@ namespace {
 
 constexpr const char* kUsage =
     "usage: bench_landmarks [--source generator|makehuman|iwer|all] [--hands N] [--held-back N] [--vertices V] "
-    "[--iwer-vertices V] [--seed S] [--device cpu|auto] [--mode default|paper] [--stability] [--dump FILE] [-v|-vv]\n";
+    "[--iwer-vertices V] [--seed S] [--device cpu|auto] [--mode default|paper] [--stability] [--dump FILE] [--save DIR] [-v|-vv]\n";
 constexpr uint64_t kHeldBackSeed = 90'000;  // generator seeds nobody tunes on
 
 bool g_joint_errors = false;  // -vv
@@ -150,7 +154,7 @@ int main(int argc, char** argv) {
   size_t vertices = 200'000, iwer_vertices = 150'000;
   uint64_t seed = 1000;
   bool cpu = false, verbose = false, stability = false;
-  std::string source = "generator", dump_path;
+  std::string source = "generator", dump_path, save_dir;
   LandmarkOptions options;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -165,6 +169,7 @@ int main(int argc, char** argv) {
     else if (a == "--source") source = next();
     else if (a == "--stability") stability = true;
     else if (a == "--dump") dump_path = next();
+    else if (a == "--save") save_dir = next();
     else if (a == "-v") verbose = true;
     else if (a == "-vv") verbose = g_joint_errors = true;
     else {
@@ -203,8 +208,17 @@ int main(int argc, char** argv) {
       r.held_back = is_held;
       if (verbose || !r.ok) PrintHand(r);
       (is_held ? held : tune).push_back(r);
-      if (stability || dump) {
+      if (stability || dump || !save_dir.empty()) {
         const synth::GeneratedHand g = synth::GenerateHand(params);
+        if (!save_dir.empty()) {
+          const std::string base = save_dir + "/seed-" + std::to_string(params.seed);
+          io::WritePly(base + ".ply", g.mesh, io::PlyEncoding::kBinaryLittleEndian, bench::HandVariantName(params));
+          io::LandmarksReport truth;
+          truth.landmarks = *g.truth;
+          truth.frame = "input";
+          truth.device = "cpu";
+          io::WriteReportJson(base + ".truth.json", truth);
+        }
         if (dump) DumpHand(dump.get(), "generator", r.name, is_held, finder, g.mesh, options);
         if (stability) stab.Add(r.name, bench::CheckStability(g.mesh, g.truth->units, finder, options, 7));
       }
