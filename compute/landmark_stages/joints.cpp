@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -28,6 +29,7 @@ bool JointsJob::Validate() const {
         fp.w_min.size() != fp.bins || fp.count.size() != fp.bins) {
       return false;
     }
+    if (webs && ((*webs)[f][0] >= n || (*webs)[f][1] >= n)) return false;
   }
   return true;
 }
@@ -228,6 +230,19 @@ void JointsJob::Run() const {
       *weight = c.strength > 0 ? std::clamp((c.strength - 0.15) / 0.25, 0.0, 1.0) : 0.0;
       return prior + *weight * (c.s - prior);
     };
+    // Where the webs put a finger's MCP along its line, for a proximal phalanx `pp` long: each web
+    // lies kWebAboveMcp of it distal of the MCP (nothing for the thumb, or without webs).
+    auto mcp_by_webs = [&](double pp) -> std::optional<double> {
+      if (!webs || f == 0) return std::nullopt;
+      double sum = 0;
+      int n = 0;
+      for (int k = 0; k < 2; ++k) {
+        if (kWebAboveMcp[f][k] <= 0) continue;
+        sum += glm::dot(P((*webs)[f][k]) - o, a) - kWebAboveMcp[f][k] * pp;
+        ++n;
+      }
+      return n ? std::optional<double>(sum / n) : std::nullopt;
+    };
     std::array<double, 3> weight{};
     // Joint positions along the finger (s), proximal first: [0] MCP (thumb CMC), [1] PIP (thumb
     // MCP), [2] DIP (thumb IP).
@@ -239,7 +254,20 @@ void JointsJob::Run() const {
       const double dp = kDistalLength[f] * hand_scale, mp = kMiddleLength[f] * hand_scale;
       const double s_dip_prior = s_tip - dp;
       sj[2] = placed(best_cue(s_tip - 1.5 * dp, s_tip - 0.6 * dp), s_dip_prior, &weight[2]);
-      sj[1] = placed(best_cue(std::min(sj[2], s_dip_prior) - 1.45 * mp, sj[2] - 0.55 * mp), sj[2] - mp, &weight[1]);
+      // The PIP's window also lies within reach of the MCP the webs place (see below): a proximal
+      // phalanx of 0.7-1.3 times this hand's (0.5-1.5 where the finger touches a neighbour and its
+      // webs are only where the contact ends), so that a strong crease far out of place is not
+      // taken for the PIP where the DIP alone would allow it.
+      double pip_lo = std::min(sj[2], s_dip_prior) - 1.45 * mp, pip_hi = sj[2] - 0.55 * mp;
+      if (const auto s_webs = mcp_by_webs(kProximalToMiddle[f] * mp)) {
+        const double pp_prior = kProximalToMiddle[f] * mp, reach = touching[f] ? 0.5 : 0.3;
+        const double lo = std::max(pip_lo, *s_webs + (1.0 - reach) * pp_prior), hi = std::min(pip_hi, *s_webs + (1.0 + reach) * pp_prior);
+        if (hi - lo >= 0.3 * mp) {
+          pip_lo = lo;
+          pip_hi = hi;
+        }
+      }
+      sj[1] = placed(best_cue(pip_lo, pip_hi), sj[2] - mp, &weight[1]);
       // MCP: under the palm the skin shows it poorly (the knuckle is broad, the palmar side is
       // the palm's); its distance from the PIP follows the middle phalanx by the published
       // proximal/middle phalanx ratio.
@@ -315,7 +343,25 @@ void JointsJob::Run() const {
       const double s_lo = sj[1] - 0.75 * pp, s_hi = sj[1] - 0.15 * pp;
       dvec3 dir = dorsal_direction(s_lo, s_hi);
       if (glm::dot(dir, a) < std::cos(45.0 * kPi / 180.0)) dir = a;
-      joints[f][0] = pip - pp * dir;
+      // The webs say where the MCP lies independently of the PIP and DIP: each lies a share of the
+      // proximal phalanx distal of it (kWebAboveMcp, spread kWebAboveMcpSpread, 0.09-0.18),
+      // while the ratio above carries the spread of the phalanx ratio and any error of the middle
+      // phalanx (~0.17 of the phalanx). The two weigh in by their variances; where fingers touch,
+      // their webs are only where the contact ends (~0.15).
+      double length = pp;
+      if (const auto s_webs_opt = mcp_by_webs(pp)) {
+        const double along = glm::dot(dir, a);
+        if (along > 0.5) {
+          const double s_ratio = glm::dot(pip - pp * dir - o, a), s_webs = *s_webs_opt;
+          const double sd_webs = touching[f] ? std::max(0.15, kWebAboveMcpSpread[f]) : kWebAboveMcpSpread[f];
+          const double var_ratio = 0.17 * 0.17, var_webs = sd_webs * sd_webs;
+          const double s_mcp = s_ratio + var_ratio / (var_ratio + var_webs) * (s_webs - s_ratio);
+          length = std::clamp((glm::dot(pip - o, a) - s_mcp) / along, 0.75 * pp_prior, 1.25 * pp_prior);
+          spdlog::trace("finger {} MCP along its line: {:.2f} by the phalanx ratio, {:.2f} by the webs{}", f, s_ratio, s_webs,
+                        touching[f] ? " (touching)" : "");
+        }
+      }
+      joints[f][0] = pip - length * dir;
       joints[f][1] = pip;
       joints[f][2] = dip;
       sj[0] = glm::dot(joints[f][0] - o, a);

@@ -7,7 +7,10 @@
 // - iwer: hands built on IWER's WebXR poses: all 25 joints against them.
 // Usage: bench_landmarks [--source generator|makehuman|iwer|all] [--hands N] [--held-back N]
 //        [--vertices V] [--iwer-vertices V] [--seed S] [--device cpu|auto] [--mode default|paper]
-//        [--stability] [--dump FILE] [-v]
+//        [--stability] [--dump FILE] [--save DIR] [-v|-vv]
+// --save DIR writes each generator hand as DIR/seed-N.ply with its truth DIR/seed-N.truth.json
+// (a landmarks report), to look into one hand with `handrig -vv rig`.
+// -vv also prints every joint's signed error along its bone, per hand.
 // --dump FILE writes, per hand, the finder's full answer (joints with 9 significant digits, the
 // joint sources, vertices and notes): a refactoring of the finder must leave it byte-identical.
 #include <algorithm>
@@ -21,6 +24,8 @@
 #include <spdlog/spdlog.h>
 
 #include "engine/context.h"
+#include "io/mesh/mesh_io.h"
+#include "io/report/report.h"
 #include "tools/bench/landmark_accuracy.h"
 #include "tools/bench/landmark_external.h"
 #include "tools/synth/generate.h"
@@ -32,8 +37,10 @@ namespace {
 
 constexpr const char* kUsage =
     "usage: bench_landmarks [--source generator|makehuman|iwer|all] [--hands N] [--held-back N] [--vertices V] "
-    "[--iwer-vertices V] [--seed S] [--device cpu|auto] [--mode default|paper] [--stability] [--dump FILE] [-v]\n";
+    "[--iwer-vertices V] [--seed S] [--device cpu|auto] [--mode default|paper] [--stability] [--dump FILE] [--save DIR] [-v|-vv]\n";
 constexpr uint64_t kHeldBackSeed = 90'000;  // generator seeds nobody tunes on
+
+bool g_joint_errors = false;  // -vv
 
 void PrintHand(const bench::ScoredHand& r) {
   double worst_tip = 0, worst_along = 0;
@@ -50,6 +57,11 @@ void PrintHand(const bench::ScoredHand& r) {
               r.vertices, r.held_back ? ", held back" : "", r.ok ? (r.hand_right ? "ok" : "WRONG HAND") : r.error.c_str(),
               worst_tip, worst_along, worst >= 0 ? std::string(kJointNames[worst]).c_str() : "-", r.landmark_ms);
   for (const std::string& n : r.plausibility.notes) std::printf("      implausible: %s\n", n.c_str());
+  if (!g_joint_errors || !r.ok || !r.has_joint_truth) return;
+  // -vv: every joint's signed error along its bone, wrist first, then per finger CMC..tip.
+  std::printf("      along:");
+  for (int j = 0; j < kJointCount; ++j) std::printf("%s%+.1f", j == 1 || (j >= 5 && j % 5 == 0) ? " | " : " ", r.joints[j].along);
+  std::printf("\n");
 }
 
 // One hand's landmarks, as exactly as printf("%.9g") tells them, for --dump.
@@ -142,7 +154,7 @@ int main(int argc, char** argv) {
   size_t vertices = 200'000, iwer_vertices = 150'000;
   uint64_t seed = 1000;
   bool cpu = false, verbose = false, stability = false;
-  std::string source = "generator", dump_path;
+  std::string source = "generator", dump_path, save_dir;
   LandmarkOptions options;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -157,7 +169,9 @@ int main(int argc, char** argv) {
     else if (a == "--source") source = next();
     else if (a == "--stability") stability = true;
     else if (a == "--dump") dump_path = next();
+    else if (a == "--save") save_dir = next();
     else if (a == "-v") verbose = true;
+    else if (a == "-vv") verbose = g_joint_errors = true;
     else {
       std::fputs(kUsage, stderr);
       return 2;
@@ -194,8 +208,17 @@ int main(int argc, char** argv) {
       r.held_back = is_held;
       if (verbose || !r.ok) PrintHand(r);
       (is_held ? held : tune).push_back(r);
-      if (stability || dump) {
+      if (stability || dump || !save_dir.empty()) {
         const synth::GeneratedHand g = synth::GenerateHand(params);
+        if (!save_dir.empty()) {
+          const std::string base = save_dir + "/seed-" + std::to_string(params.seed);
+          io::WritePly(base + ".ply", g.mesh, io::PlyEncoding::kBinaryLittleEndian, bench::HandVariantName(params));
+          io::LandmarksReport truth;
+          truth.landmarks = *g.truth;
+          truth.frame = "input";
+          truth.device = "cpu";
+          io::WriteReportJson(base + ".truth.json", truth);
+        }
         if (dump) DumpHand(dump.get(), "generator", r.name, is_held, finder, g.mesh, options);
         if (stability) stab.Add(r.name, bench::CheckStability(g.mesh, g.truth->units, finder, options, 7));
       }
