@@ -24,6 +24,7 @@ layout(push_constant) uniform Push {
   float penalty_per_unit;  // graph penalty x distance unit (m per graph unit)
   float fade_start;        // graph distance (units) where a group's influence starts fading
   float inv_fade;          // 1 / (reach - fade_start)
+  uint group_bones[8];     // per group: bit b set for its bones
 } pc;
 
 shared uint group_fallback;
@@ -43,38 +44,41 @@ void Effective(vec3 p, uvec4 d, uint b, bool fallback, out float e, out float fa
   fade = !conn ? 1.0 : reached ? f : 0.0;
 }
 
-// No per-bone arrays: a dynamically indexed array lives in memory on lavapipe, so the
-// effective distances are computed again in the kernel loop (the same operations, the same bits).
+// Only the bones of groups that reached the vertex: any other bone's kernel is faded to 0 and
+// cannot be the nearest, so leaving it out changes no bit (the loops run over a bit mask in
+// increasing bone order, like the CPU reference's loop over all bones; on lavapipe a loop ends
+// when every lane is done, where an `if` would run both sides). No per-bone arrays: a
+// dynamically indexed array lives in memory on lavapipe, so the effective distances are computed
+// again in the kernel loop (the same operations, the same bits).
 void Vertex(vec3 p, uint i) {
   if (i >= pc.count) return;
   const uint v = pc.first + i;
   const uvec4 d = texelFetch(dist, int(v));
+  const uint all = pc.bone_count >= 32u ? ~0u : (1u << pc.bone_count) - 1u;
+  uint bones = all;
+  if (pc.connectivity != 0u) {
+    bones = 0u;
+    for (uint g = 0u; g < 8u; ++g) bones |= GroupDistance(d, g) != UNREACHED ? pc.group_bones[g] : 0u;
+  }
+  const bool fallback = bones == 0u;  // no group reached it: Euclidean distance to every bone
+  if (fallback) {
+    bones = all;
+    lane_fallback += 1u;
+  }
   float e_min = 3.0e38;
   uint nearest = 0u;
-  bool any_reached = false;
-  for (uint b = 0u; b < pc.bone_count; ++b) {
+  for (uint m = bones; m != 0u; m &= m - 1u) {
+    const uint b = uint(findLSB(m));
     float e, fade;
-    Effective(p, d, b, false, e, fade);
-    const bool reached = pc.connectivity == 0u || GroupDistance(d, BONE_AT(b).info.y) != UNREACHED;
-    const bool take = reached && e < e_min;
-    any_reached = any_reached || reached;
+    Effective(p, d, b, fallback, e, fade);
+    const bool take = e < e_min;
     e_min = take ? e : e_min;
     nearest = take ? b : nearest;
   }
-  const bool fallback = !any_reached;
-  if (fallback) {
-    for (uint b = 0u; b < pc.bone_count; ++b) {
-      float e, fade;
-      Effective(p, d, b, true, e, fade);
-      const bool take = e < e_min;
-      e_min = take ? e : e_min;
-      nearest = take ? b : nearest;
-    }
-    lane_fallback += 1u;
-  }
   float tw[4] = float[4](0.0, 0.0, 0.0, 0.0);
   uint tj[4] = uint[4](NO_JOINT, NO_JOINT, NO_JOINT, NO_JOINT);
-  for (uint b = 0u; b < pc.bone_count; ++b) {
+  for (uint m = bones; m != 0u; m &= m - 1u) {
+    const uint b = uint(findLSB(m));
     float e, fade;
     Effective(p, d, b, fallback, e, fade);
     precise const float x = (e - e_min) * BONE_AT(b).start_inv_width.w;

@@ -39,13 +39,14 @@ struct WeightsPush {
   QuadWalk walk;
   uint32_t count, first, bone_count, connectivity;
   float penalty_per_unit, fade_start, inv_fade;
+  uint32_t group_bones[kMaxSkinGroups];  // bones of each group (bit per bone)
 };
 struct SmoothPush {
   QuadWalk walk;
   uint32_t count, first, edge_base;
   float alpha;
 };
-static_assert(sizeof(SeedPush) == 44 && sizeof(ActivePush) == 32 && sizeof(RelaxPush) == 32 && sizeof(WeightsPush) == 48 &&
+static_assert(sizeof(SeedPush) == 44 && sizeof(ActivePush) == 32 && sizeof(RelaxPush) == 32 && sizeof(WeightsPush) == 80 &&
               sizeof(SmoothPush) == 36);
 
 // Sweeps recorded per submission: a 1M-vertex hand converges in about 12, and a sweep past
@@ -256,7 +257,8 @@ void SkinWeightsPass::Run(const SkinWeightsJob& job) {
     const float fade_start = 0.5f * static_cast<float>(job.reach);
     WeightsPush push{MakeQuadWalk(info, c.count, true), c.count, c.first, bone_count, conn,
                      job.graph_penalty * job.distance_unit, fade_start,
-                     1.0f / (static_cast<float>(job.reach) - fade_start)};
+                     1.0f / (static_cast<float>(job.reach) - fade_start), {}};
+    for (uint32_t b = 0; b < bone_count; ++b) push.group_bones[job.bones[b].group] |= 1u << b;
     seq.Dispatch(weights_, {views[ci].positions, bone_f, distance_view, state_[0], flags_, bone_u}, push, QuadWalkGroups(push.walk));
     seq.Barrier();
   }
