@@ -33,9 +33,16 @@ layout(push_constant) uniform Push {
   uint length_index;  // index of its length in Args
 } pc;
 
-#define INNER_SWEEPS 16u
+#define INNER_SWEEPS 32u
+#define LANES (RELAX_BLOCK / 4u)
 
-shared uint changed;
+// In-block work lists: after the first inner sweep over all 256 vertices, each inner sweep
+// relaxes only the vertices next to one the previous sweep changed (a bit per vertex dedups
+// the list), so a block costs about what its wavefront touches instead of 256 vertices a sweep.
+shared uint dirty_bits[2][RELAX_BLOCK / 32u];
+shared uint dirty_list[2][RELAX_BLOCK];
+shared uint dirty_count[2];
+shared uint changed_bits[RELAX_BLOCK / 32u];  // vertices changed in this dispatch (their neighbour blocks are flagged)
 
 uvec4 Candidate(uvec4 best, uvec4 nd, uint len) {
   uvec4 lo = (nd & 0xffffu) + len;
@@ -45,23 +52,29 @@ uvec4 Candidate(uvec4 best, uvec4 nd, uint len) {
   return min(best & 0xffffu, lo) | (min(best >> 16u, hi) << 16u);
 }
 
-// Returns whether vertex i changed.
-bool Relax(uint i) {
-  if (i >= pc.count) return false;
+// Relaxes vertex i (chunk-local; `local` its index in the block); when it changed, lists its
+// neighbours inside the block for inner sweep `next`.
+void Relax(uint i, uint local, uint block, uint next) {
+  if (i >= pc.count) return;
   const uint v = pc.first + i;
   const uvec4 own = dist[v];
   uvec4 best = own;
-  const uint e1 = texelFetch(offsets, int(i + 1u)).x;
-  for (uint e = texelFetch(offsets, int(i)).x; e < e1; ++e) {
+  const uint e0 = texelFetch(offsets, int(i)).x, e1 = texelFetch(offsets, int(i + 1u)).x;
+  for (uint e = e0; e < e1; ++e) {
     const uvec2 nl = texelFetch(edges, int(e - pc.edge_base)).xy;
     best = Candidate(best, dist[nl.x], nl.y);
   }
-  const bool differs = any(notEqual(best, own));
-  if (differs) {
+  if (any(notEqual(best, own))) {
     dist[v] = best;
-    atomicOr(changed, 1u);
+    atomicOr(changed_bits[local >> 5u], 1u << (local & 31u));
+    for (uint e = e0; e < e1; ++e) {
+      const uint u = texelFetch(edges, int(e - pc.edge_base)).x;
+      if (u / RELAX_BLOCK == block) {
+        const uint lu = u % RELAX_BLOCK, bit = 1u << (lu & 31u);
+        if ((atomicOr(dirty_bits[next][lu >> 5u], bit) & bit) == 0u) dirty_list[next][atomicAdd(dirty_count[next], 1u)] = lu;
+      }
+    }
   }
-  return differs;
 }
 
 // Flags the blocks of vertex i's neighbours outside `block` for the next sweep.
@@ -77,29 +90,50 @@ void FlagNeighbourBlocks(uint i, uint block) {
 void main() {
   if (gl_WorkGroupID.x >= args[pc.length_index]) return;  // uniform: the whole workgroup (never, when dispatched indirectly)
   const uint block = blocks[pc.list_offset + gl_WorkGroupID.x];  // global block index
-  const uint base = block * RELAX_BLOCK - pc.first + 4u * gl_LocalInvocationID.x;
-  // Relax the block until it settles (or INNER_SWEEPS): paths inside a block then cost one
-  // sweep, not one sweep per edge.
-  bool block_changed = false, settled = false;
-  uint lane_changed = 0u;  // bit j: vertex base + j changed in this sweep
-  for (uint inner = 0u; inner < INNER_SWEEPS; ++inner) {
-    if (gl_LocalInvocationID.x == 0u) changed = 0u;
-    barrier();
-    for (uint j = 0u; j < 4u; ++j) lane_changed |= Relax(base + j) ? 1u << j : 0u;
-    memoryBarrierBuffer();
-    barrier();
-    const bool again = changed != 0u;
-    barrier();  // everyone has read `changed` before lane 0 clears it
-    if (!again) {
+  const uint lane = gl_LocalInvocationID.x;
+  const uint block_base = block * RELAX_BLOCK - pc.first;  // chunk-local index of the block's first vertex
+  if (lane < RELAX_BLOCK / 32u) {
+    dirty_bits[0][lane] = 0u;
+    dirty_bits[1][lane] = 0u;
+    changed_bits[lane] = 0u;
+  }
+  if (lane < 2u) dirty_count[lane] = 0u;
+  barrier();
+  // Inner sweep 0 relaxes every vertex of the block (4 per lane); the later ones their lists,
+  // until a sweep changes nothing (or INNER_SWEEPS: the block then flags itself).
+  for (uint j = 0u; j < 4u; ++j) Relax(block_base + 4u * lane + j, 4u * lane + j, block, 1u);
+  memoryBarrierShared();
+  memoryBarrierBuffer();
+  barrier();
+  bool settled = false;
+  for (uint inner = 1u; inner < INNER_SWEEPS; ++inner) {
+    const uint cur = inner & 1u, next = cur ^ 1u;
+    const uint count = dirty_count[cur];
+    if (count == 0u) {  // uniform: read by every lane after the barrier
       settled = true;
       break;
     }
-    block_changed = true;
+    for (uint k = lane; k < count; k += LANES) {
+      const uint local = dirty_list[cur][k];
+      Relax(block_base + local, local, block, next);
+    }
+    memoryBarrierShared();
+    memoryBarrierBuffer();
+    barrier();
+    // Everyone has read list `cur` (and its count): clear it for inner sweep + 2.
+    if (lane < RELAX_BLOCK / 32u) dirty_bits[cur][lane] = 0u;
+    if (lane == 0u) dirty_count[cur] = 0u;
+    memoryBarrierShared();
+    barrier();
   }
+  if (!settled) settled = dirty_count[INNER_SWEEPS & 1u] == 0u;
+  const uint mine = (changed_bits[lane >> 3u] >> (4u * (lane & 7u))) & 0xfu;
   for (uint j = 0u; j < 4u; ++j) {
-    if ((lane_changed & (1u << j)) != 0u) FlagNeighbourBlocks(base + j, block);
+    if ((mine & (1u << j)) != 0u) FlagNeighbourBlocks(block_base + 4u * lane + j, block);
   }
-  if (gl_LocalInvocationID.x == 0u && block_changed) {
+  bool block_changed = false;
+  for (uint w = 0u; w < RELAX_BLOCK / 32u; ++w) block_changed = block_changed || changed_bits[w] != 0u;
+  if (lane == 0u && block_changed) {
     if (!settled) blocks[pc.changed_out + block] = 1u;
     atomicAdd(counters[pc.flag_index], 1u);
   }
