@@ -31,6 +31,8 @@ layout(push_constant) uniform Push {
   uint changed_out;   // offset of this sweep's changed flags in Blocks
   uint list_offset;   // offset of this chunk's active list in Blocks
   uint length_index;  // index of its length in Args
+  uint all;           // 1: relax every vertex of the listed blocks first (sweep 0), else only their pending ones
+  uint pending_offset;  // offset in Blocks of the pending bits (a bit per vertex, 8 words per block)
 } pc;
 
 #define INNER_SWEEPS 32u
@@ -77,13 +79,16 @@ void Relax(uint i, uint local, uint block, uint next) {
   }
 }
 
-// Flags the blocks of vertex i's neighbours outside `block` for the next sweep.
+// Marks vertex i's neighbours outside `block` pending and flags their blocks for the next sweep.
 void FlagNeighbourBlocks(uint i, uint block) {
   if (i >= pc.count) return;
   const uint e1 = texelFetch(offsets, int(i + 1u)).x;
   for (uint e = texelFetch(offsets, int(i)).x; e < e1; ++e) {
-    const uint nb = texelFetch(edges, int(e - pc.edge_base)).x / RELAX_BLOCK;
-    if (nb != block) blocks[pc.changed_out + nb] = 1u;
+    const uint u = texelFetch(edges, int(e - pc.edge_base)).x;
+    if (u / RELAX_BLOCK != block) {
+      atomicOr(blocks[pc.pending_offset + u / 32u], 1u << (u & 31u));
+      blocks[pc.changed_out + u / RELAX_BLOCK] = 1u;
+    }
   }
 }
 
@@ -92,21 +97,29 @@ void main() {
   const uint block = blocks[pc.list_offset + gl_WorkGroupID.x];  // global block index
   const uint lane = gl_LocalInvocationID.x;
   const uint block_base = block * RELAX_BLOCK - pc.first;  // chunk-local index of the block's first vertex
+  // Inner sweep 0's list: every vertex (sweep 0) or those pending (a neighbour in another block
+  // changed, or this block stopped at INNER_SWEEPS), taken atomically: bits set meanwhile stay
+  // for the next sweep, which their setters flagged this block for.
   if (lane < RELAX_BLOCK / 32u) {
-    dirty_bits[0][lane] = 0u;
+    dirty_bits[0][lane] = pc.all != 0u ? ~0u : atomicExchange(blocks[pc.pending_offset + block * (RELAX_BLOCK / 32u) + lane], 0u);
     dirty_bits[1][lane] = 0u;
     changed_bits[lane] = 0u;
   }
   if (lane < 2u) dirty_count[lane] = 0u;
-  barrier();
-  // Inner sweep 0 relaxes every vertex of the block (4 per lane); the later ones their lists,
-  // until a sweep changes nothing (or INNER_SWEEPS: the block then flags itself).
-  for (uint j = 0u; j < 4u; ++j) Relax(block_base + 4u * lane + j, 4u * lane + j, block, 1u);
   memoryBarrierShared();
-  memoryBarrierBuffer();
   barrier();
+  {
+    const uint mine = (dirty_bits[0][lane >> 3u] >> (4u * (lane & 7u))) & 0xfu;
+    for (uint j = 0u; j < 4u; ++j) {
+      if ((mine & (1u << j)) != 0u && block_base + 4u * lane + j < pc.count) dirty_list[0][atomicAdd(dirty_count[0], 1u)] = 4u * lane + j;
+    }
+  }
+  memoryBarrierShared();
+  barrier();
+  // Each inner sweep relaxes its list and builds the next, until one changes nothing (or
+  // INNER_SWEEPS: the rest stays pending and the block flags itself).
   bool settled = false;
-  for (uint inner = 1u; inner < INNER_SWEEPS; ++inner) {
+  for (uint inner = 0u; inner < INNER_SWEEPS; ++inner) {
     const uint cur = inner & 1u, next = cur ^ 1u;
     const uint count = dirty_count[cur];
     if (count == 0u) {  // uniform: read by every lane after the barrier
@@ -126,7 +139,11 @@ void main() {
     memoryBarrierShared();
     barrier();
   }
-  if (!settled) settled = dirty_count[INNER_SWEEPS & 1u] == 0u;
+  if (!settled) {
+    settled = dirty_count[INNER_SWEEPS & 1u] == 0u;
+    const uint rest = lane < RELAX_BLOCK / 32u ? dirty_bits[INNER_SWEEPS & 1u][lane] : 0u;
+    if (rest != 0u) atomicOr(blocks[pc.pending_offset + block * (RELAX_BLOCK / 32u) + lane], rest);
+  }
   const uint mine = (changed_bits[lane >> 3u] >> (4u * (lane & 7u))) & 0xfu;
   for (uint j = 0u; j < 4u; ++j) {
     if ((mine & (1u << j)) != 0u) FlagNeighbourBlocks(block_base + 4u * lane + j, block);

@@ -33,7 +33,7 @@ struct ActivePush {
   uint32_t block_first, block_count, block_total, all, changed_in, list_offset, length_index, mask_offset;
 };
 struct RelaxPush {
-  uint32_t count, first, edge_base, reach, flag_index, changed_out, list_offset, length_index;
+  uint32_t count, first, edge_base, reach, flag_index, changed_out, list_offset, length_index, all, pending_offset;
 };
 struct WeightsPush {
   QuadWalk walk;
@@ -46,7 +46,7 @@ struct SmoothPush {
   uint32_t count, first, edge_base;
   float alpha;
 };
-static_assert(sizeof(SeedPush) == 44 && sizeof(ActivePush) == 32 && sizeof(RelaxPush) == 32 && sizeof(WeightsPush) == 80 &&
+static_assert(sizeof(SeedPush) == 44 && sizeof(ActivePush) == 32 && sizeof(RelaxPush) == 40 && sizeof(WeightsPush) == 80 &&
               sizeof(SmoothPush) == 36);
 
 // Sweeps recorded per submission: a 1M-vertex hand converges in about 12, and a sweep past
@@ -143,7 +143,8 @@ void SkinWeightsPass::Run(const SkinWeightsJob& job) {
   // chunk the relaxation's indirect workgroup counts (x: its active list's length, 1, 1, pad),
   // a buffer of their own (the relaxation writes Blocks while a later chunk's counts are read).
   const uint32_t mask_offset = 3 * block_total;
-  Ensure(ctx_, blocks_, uint64_t{4} * block_total * 4, HostAccess::None);
+  const uint32_t pending_offset = 4 * block_total;  // then a bit per vertex (8 words per block)
+  Ensure(ctx_, blocks_, uint64_t{12} * block_total * 4, HostAccess::None);
   Ensure(ctx_, args_, chunks.size() * 16, HostAccess::None);
   if (!block_graph.empty()) std::memcpy(block_graph_.host().data(), block_graph.data(), block_graph.size() * 4);
   const auto gb = skin_detail::PackBones(job.bones);
@@ -183,7 +184,7 @@ void SkinWeightsPass::Run(const SkinWeightsJob& job) {
   seq.Upload(bones_);
   if (!block_graph.empty()) seq.Upload(block_graph_);
   seq.Fill(flags_, 0);
-  seq.Fill(blocks_, 0, uint64_t{mask_offset} * 4, uint64_t{block_total} * 4);
+  seq.Fill(blocks_, 0, uint64_t{mask_offset} * 4, uint64_t{9} * block_total * 4);  // seed codes, pending bits
   seq.Fill(args_, 1, 0, chunks.size() * 16);  // y = z = 1 (x is cleared per sweep)
   seq.Barrier();
   seq.BeginTimer("skin_seed");
@@ -228,7 +229,7 @@ void SkinWeightsPass::Run(const SkinWeightsJob& job) {
         const auto& c = chunks[ci];
         const uint32_t b0 = c.first / skin_detail::kRelaxBlock;
         RelaxPush push{c.count, c.first, c.edge_base, job.reach, kSweepCounter + s, changed_out,
-                       2 * block_total + b0, 4 * static_cast<uint32_t>(ci)};
+                       2 * block_total + b0, 4 * static_cast<uint32_t>(ci), sweep == 0 ? 1u : 0u, pending_offset};
         seq.DispatchIndirect(relax_, {views[ci].offsets, views[ci].edges, distance_, flags_, blocks_, args_}, push,
                              args_, 16 * ci);
       }
