@@ -39,11 +39,10 @@ uint Vertex(vec3 p, uint i) {
     best = closer ? d2 : best;
     nearest = closer ? b : nearest;
   }
+  // Only the nearest bone's contacts (a loop over their bits: on lavapipe an `if` in a loop
+  // over every bone would compute them all); min is exact in any order.
   float conflict = 3.0e38;
-  const uint mask = BONE_AT(nearest).info.z;
-  for (uint b = 0u; b < pc.bone_count; ++b) {
-    if (((mask >> b) & 1u) != 0u) conflict = min(conflict, SegmentDistance2(p, BONE_AT(b)));
-  }
+  for (uint m = BONE_AT(nearest).info.z; m != 0u; m &= m - 1u) conflict = min(conflict, SegmentDistance2(p, BONE_AT(uint(findLSB(m)))));
   precise const float limit = pc.margin2 * best;
   const bool seed = pc.connectivity != 0u && conflict > limit;
   const uint g = BONE_AT(nearest).info.y;
