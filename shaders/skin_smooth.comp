@@ -54,11 +54,21 @@ void Smooth(uint i) {
   const uint deg = e1 - e0;
   uvec4 nb[CACHED];
   uint mask = JointMask(own);
+  // Same: the vertex and every neighbour have one joint alone (weight 1): the sums below
+  // would give weight acc / acc = 1 to that joint, exactly the vertex's own state, so the joint
+  // loop is skipped (a loop with no bits: on lavapipe an `if` would run it anyway).
+  bool same = (own.x >> 8u) == 0xffffffu;
   for (uint k = 0u; k < CACHED; ++k) {
     nb[k] = k < deg ? texelFetch(state_in, int(texelFetch(edges, int(e0 + k - pc.edge_base)).x)) : uvec4(NO_JOINT * 0x01010101u, 0u, 0u, 0u);
     mask |= JointMask(nb[k]);
+    same = same && (k >= deg || nb[k].x == own.x);
   }
-  for (uint e = e0 + CACHED; e < e1; ++e) mask |= JointMask(texelFetch(state_in, int(texelFetch(edges, int(e - pc.edge_base)).x)));
+  for (uint e = e0 + CACHED; e < e1; ++e) {
+    const uvec4 s = texelFetch(state_in, int(texelFetch(edges, int(e - pc.edge_base)).x));
+    mask |= JointMask(s);
+    same = same && s.x == own.x;
+  }
+  if (same) mask = 0u;
   precise const float a_self = 1.0 - pc.alpha;
   precise const float a_nb = pc.alpha / float(deg);
   float tw[4] = float[4](0.0, 0.0, 0.0, 0.0);
@@ -78,7 +88,7 @@ void Smooth(uint i) {
     }
     Insert4(acc, j, tw, tj);
   }
-  state_out[v] = Normalised(tw, tj);
+  state_out[v] = same ? own : Normalised(tw, tj);
 }
 
 void main() {
