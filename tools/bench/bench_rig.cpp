@@ -1,5 +1,5 @@
 // bench_rig: the rig's stages on generated hands, GPU pass against the CPU reference (2 threads)
-// on the same data in the same run. Prints Markdown tables.
+// on the same data in the same run, alternating run by run. Prints Markdown tables.
 //   bench_rig [VERTICES...] [--repeat N] [--threads N] [--playback N] [--weights-only] [--sweeps]
 // Defaults: 100000 and 1000000 vertices, median of 3 runs, 2 CPU threads, playback mesh of 100000.
 #include <algorithm>
@@ -8,6 +8,8 @@
 #include <cstdio>
 #include <string>
 #include <vector>
+
+#include <sys/resource.h>
 
 #include <CLI/CLI.hpp>
 
@@ -40,6 +42,13 @@ double MedianMs(int repeat, F&& f) {
   return t[t.size() / 2];
 }
 
+// CPU time of the whole process (every thread: lavapipe's too), ms.
+double ProcessCpuMs() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return (u.ru_utime.tv_sec + u.ru_stime.tv_sec) * 1e3 + (u.ru_utime.tv_usec + u.ru_stime.tv_usec) * 1e-3;
+}
+
 double Median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v[v.size() / 2];
@@ -53,6 +62,7 @@ struct Row {
   size_t mismatched_vertices = 0;
   double rig_gpu_ms = 0, rig_cpu_ms = 0;  // RigHand end to end (model + playback mesh)
   double gpu_first_ms = 0;                // the pass's first run (fresh buffers)
+  double cpu_cpu_ms = 0, gpu_cpu_ms = 0;  // process CPU time (all threads) of the CPU job and the GPU pass
 };
 
 }  // namespace
@@ -109,22 +119,37 @@ int main(int argc, char** argv) {
     job.bones = bones;
     ScaleSkinWeightsToHand(job, skeleton.hand_length_m);
 
-    job.joints = cpu_joints;
-    job.weights = cpu_weights;
-    job.stats = &row.cpu;
-    row.cpu_ms = MedianMs(repeat, [&] { job.Run(threads); });
-
+    // The CPU job and the GPU pass alternate, run by run, so both see the same load.
+    const auto t_first = Clock::now();
     job.joints = gpu_joints;
     job.weights = gpu_weights;
     job.stats = &row.gpu;
-    const auto t_first = Clock::now();
     pass.Run(job);  // warm-up: buffers
     row.gpu_first_ms = Ms(t_first);
-    std::vector<double> device;
-    row.gpu_wall_ms = MedianMs(repeat, [&] {
+    std::vector<double> cpu_wall, cpu_time, gpu_wall, gpu_time, device;
+    for (int r = 0; r < repeat; ++r) {
+      job.joints = cpu_joints;
+      job.weights = cpu_weights;
+      job.stats = &row.cpu;
+      auto c0 = ProcessCpuMs();
+      auto t0 = Clock::now();
+      job.Run(threads);
+      cpu_wall.push_back(Ms(t0));
+      cpu_time.push_back(ProcessCpuMs() - c0);
+      job.joints = gpu_joints;
+      job.weights = gpu_weights;
+      job.stats = &row.gpu;
+      c0 = ProcessCpuMs();
+      t0 = Clock::now();
       pass.Run(job);
+      gpu_wall.push_back(Ms(t0));
+      gpu_time.push_back(ProcessCpuMs() - c0);
       device.push_back(pass.last_device_ms());
-    });
+    }
+    row.cpu_ms = Median(cpu_wall);
+    row.gpu_wall_ms = Median(gpu_wall);
+    row.cpu_cpu_ms = Median(cpu_time);
+    row.gpu_cpu_ms = Median(gpu_time);
     row.gpu_device_ms = Median(device);
     for (size_t v = 0; v < n; ++v) {
       bool same = true;
@@ -175,6 +200,9 @@ int main(int argc, char** argv) {
                 r.gpu.seed_ms, r.cpu.distance_ms, r.gpu.distance_ms, r.cpu.weights_ms, r.gpu.weights_ms, r.cpu.smooth_ms,
                 r.gpu.smooth_ms, r.gpu.upload_ms, r.gpu.download_ms);
   }
+  std::printf("\nProcess CPU time, all threads (lavapipe's too), ms: the work each does, less sensitive to other load than wall time:\n\n");
+  std::printf("| vertices | CPU job | GPU pass | CPU job / GPU pass |\n|---:|---:|---:|---:|\n");
+  for (const Row& r : rows) std::printf("| %zu | %.1f | %.1f | %.2f |\n", r.vertices, r.cpu_cpu_ms, r.gpu_cpu_ms, r.cpu_cpu_ms / r.gpu_cpu_ms);
   std::printf("\nGPU pass: pipelines created in %.0f ms (lavapipe: JIT compile); first run (fresh buffers) wall ms:", pipelines_ms);
   for (const Row& r : rows) std::printf(" %zu: %.0f;", r.vertices, r.gpu_first_ms);
   std::printf("\n");
