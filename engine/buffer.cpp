@@ -113,7 +113,8 @@ void Buffer::InvalidateForHostReads(VkDeviceSize offset, VkDeviceSize size) cons
 StorageBuffer::StorageBuffer(Context& ctx, VkDeviceSize size, HostAccess access, bool force_staging)
     : size_(size), access_(access) {
   const VkBufferUsageFlags usage =
-      VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT |
+      VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT | VK_BUFFER_USAGE_STORAGE_TEXEL_BUFFER_BIT |
+      VK_BUFFER_USAGE_TRANSFER_SRC_BIT |
       VK_BUFFER_USAGE_TRANSFER_DST_BIT | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT;
   device_ = Buffer(ctx, size, usage, MemoryKind::Device);
   if (access != HostAccess::None && (!device_.mapped() || force_staging)) {
@@ -129,7 +130,7 @@ std::span<std::byte> StorageBuffer::host() const {
 }
 
 TexelView::TexelView(Context& ctx, const StorageBuffer& buffer, VkFormat format, uint32_t texel_bytes,
-                     VkDeviceSize offset, VkDeviceSize range)
+                     VkDeviceSize offset, VkDeviceSize range, bool storage)
     : ctx_(&ctx) {
   if (range == VK_WHOLE_SIZE) range = buffer.size() - offset;
   if (texel_bytes == 0 || offset % ctx.info().min_texel_buffer_offset_alignment != 0 || offset + range > buffer.size() ||
@@ -139,9 +140,10 @@ TexelView::TexelView(Context& ctx, const StorageBuffer& buffer, VkFormat format,
   }
   VkFormatProperties fp;
   vkGetPhysicalDeviceFormatProperties(ctx.physical_device(), format, &fp);
-  if (!(fp.bufferFeatures & VK_FORMAT_FEATURE_UNIFORM_TEXEL_BUFFER_BIT)) {
-    throw VulkanError("format " + std::to_string(format) + " is not usable for uniform texel buffers on " +
-                      ctx.info().name);
+  const VkFormatFeatureFlags need = storage ? VK_FORMAT_FEATURE_STORAGE_TEXEL_BUFFER_BIT : VK_FORMAT_FEATURE_UNIFORM_TEXEL_BUFFER_BIT;
+  if (!(fp.bufferFeatures & need)) {
+    throw VulkanError("format " + std::to_string(format) + " is not usable for " + (storage ? "storage" : "uniform") +
+                      " texel buffers on " + ctx.info().name);
   }
   VkBufferViewCreateInfo vi{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
   vi.buffer = buffer.handle();

@@ -82,15 +82,17 @@ class StorageBuffer {
 };
 
 // A formatted view of (a range of) a StorageBuffer, bound as a uniform texel buffer
-// (texelFetch on a samplerBuffer): lavapipe fetches a texel's channels as one vector per lane
-// where a storage or uniform load gathers them scalar by scalar. Throws VulkanError when the
-// device cannot use `format` for uniform texel buffers, when the offset is not a multiple of
+// (texelFetch on a samplerBuffer) or a storage texel buffer (imageLoad/imageStore on an
+// imageBuffer): lavapipe fetches a texel's channels as one vector per lane where a storage or
+// uniform load gathers them scalar by scalar. Throws VulkanError when the device cannot use
+// `format` for that kind of texel buffer, when the offset is not a multiple of
 // minTexelBufferOffsetAlignment or the view exceeds maxTexelBufferElements.
 class TexelView {
  public:
   TexelView() = default;
+  // storage: for a storage texel buffer binding (imageBuffer, read and written by the shader).
   TexelView(Context& ctx, const StorageBuffer& buffer, VkFormat format, uint32_t texel_bytes, VkDeviceSize offset = 0,
-            VkDeviceSize range = VK_WHOLE_SIZE);
+            VkDeviceSize range = VK_WHOLE_SIZE, bool storage = false);
   ~TexelView();
   TexelView(TexelView&& other) noexcept;
   TexelView& operator=(TexelView&& other) noexcept;

@@ -7,13 +7,17 @@ namespace handrig::engine {
 ComputePipeline::ComputePipeline(Context& ctx, const ComputePipelineDesc& desc)
     : ctx_(ctx), name_(desc.name), storage_buffers_(desc.storage_buffers),
       texel_mask_(desc.texel_mask),
+      storage_texel_mask_(desc.storage_texel_mask),
       push_bytes_(desc.push_constant_bytes) {
   if (desc.spirv.empty()) throw VulkanError("pipeline '" + name_ + "': empty SPIR-V");
   if (push_bytes_ % 4 != 0 || push_bytes_ > 128) {
     throw VulkanError("pipeline '" + name_ + "': push constants must be a multiple of 4 and at most 128 bytes");
   }
-  if (storage_buffers_ < 32 && (texel_mask_ >> storage_buffers_) != 0) {
-    throw VulkanError("pipeline '" + name_ + "': texel_mask names a binding past storage_buffers");
+  if (storage_buffers_ < 32 && ((texel_mask_ | storage_texel_mask_) >> storage_buffers_) != 0) {
+    throw VulkanError("pipeline '" + name_ + "': texel_mask or storage_texel_mask names a binding past storage_buffers");
+  }
+  if ((texel_mask_ & storage_texel_mask_) != 0) {
+    throw VulkanError("pipeline '" + name_ + "': a binding in both texel_mask and storage_texel_mask");
   }
   VkDevice dev = ctx.device();
   std::vector<VkDescriptorSetLayoutBinding> bindings(storage_buffers_);

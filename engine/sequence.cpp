@@ -35,10 +35,11 @@ Sequence::Sequence(Context& ctx, uint32_t max_dispatches, uint32_t max_timers)
   Check(vkAllocateCommandBuffers(dev, &cai, &cmd_), "vkAllocateCommandBuffers");
 
   const VkDescriptorPoolSize sizes[] = {{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, max_dispatches * 8},
-                                        {VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, max_dispatches * 8}};
+                                        {VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, max_dispatches * 8},
+                                        {VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER, max_dispatches * 2}};
   VkDescriptorPoolCreateInfo dpi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
   dpi.maxSets = max_dispatches;
-  dpi.poolSizeCount = 2;
+  dpi.poolSizeCount = 3;
   dpi.pPoolSizes = sizes;
   Check(vkCreateDescriptorPool(dev, &dpi, nullptr, &descriptors_), "vkCreateDescriptorPool");
 
@@ -132,7 +133,7 @@ void Sequence::Bind(const ComputePipeline& pipeline, std::initializer_list<Buffe
       w.dstBinding = binding;
       w.descriptorCount = 1;
       w.descriptorType = pipeline.descriptor_type(binding++);
-      if (w.descriptorType == VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER) {
+      if (w.descriptorType == VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER || w.descriptorType == VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER) {
         if (!b.view) throw VulkanError("pipeline '" + pipeline.name() + "': a texel binding without a view");
         views.push_back(b.view);
         w.pTexelBufferView = &views.back();

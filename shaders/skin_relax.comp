@@ -4,20 +4,23 @@
 // only (one workgroup per block, listed by skin_active). Reading neighbours that other
 // workgroups are updating is harmless: every value read is the length of a real path, so the
 // sweeps converge to the exact shortest distances, and a sweep that changes nothing proves it.
-// A vertex that changed flags, for the next sweep, the blocks of its neighbours outside its
-// own block (the graph is symmetric: only those can have been invalidated); a block still
-// changing after INNER_SWEEPS flags itself.
+// Work follows the changes: within a block, inner sweeps relax lists of the vertices next to
+// one that changed; a vertex that changed marks its neighbours in other blocks pending (a bit
+// per vertex) and flags their blocks for the next sweep, which relaxes only the pending ones
+// (sweep 0: every vertex of its blocks). A block still changing after pc.inner_sweeps keeps its
+// list as pending bits and flags itself.
 #extension GL_GOOGLE_include_directive : require
 #include "skin_common.glsl"
 
 layout(local_size_x = RELAX_BLOCK / 4u) in;
 
-// The graph arrives through uniform texel buffers (one vector per lane on lavapipe, where a
-// storage load goes lane by lane and component by component). The distances cannot: a texel
-// view of the buffer relaxed in place would race with this dispatch's own writes.
+// The graph arrives through uniform texel buffers, the distances through a coherent storage
+// texel buffer (read and written in place: a uniform texel view would not see this dispatch's
+// own writes after a barrier): on lavapipe a texel is one vector per lane, where a storage
+// buffer load goes lane by lane and component by component (with a branch for each).
 layout(binding = 0) uniform usamplerBuffer offsets;  // this chunk's rows (count + 1), r32ui
 layout(binding = 1) uniform usamplerBuffer edges;    // neighbour, length (rg32ui); from edge_base
-layout(std430, binding = 2) coherent buffer Distance { uvec4 dist[]; };  // whole mesh, relaxed in place
+layout(rgba32ui, binding = 2) coherent uniform uimageBuffer dist;  // whole mesh (8 u16 group distances a texel), relaxed in place
 layout(std430, binding = 3) buffer Counters { uint counters[]; };  // [flag_index]: blocks that changed
 layout(std430, binding = 5) readonly buffer Args { uint args[]; };  // [length_index]: blocks listed (the indirect workgroup count)
 layout(std430, binding = 4) buffer Blocks { uint blocks[]; };  // changed flags (2 x blocks), active lists, seed codes
@@ -33,14 +36,13 @@ layout(push_constant) uniform Push {
   uint length_index;  // index of its length in Args
   uint all;           // 1: relax every vertex of the listed blocks first (sweep 0), else only their pending ones
   uint pending_offset;  // offset in Blocks of the pending bits (a bit per vertex, 8 words per block)
+  uint inner_sweeps;    // inner sweeps of a block before the rest waits for the next sweep (>= 1)
 } pc;
 
-#define INNER_SWEEPS 32u
 #define LANES (RELAX_BLOCK / 4u)
 
-// In-block work lists: after the first inner sweep over all 256 vertices, each inner sweep
-// relaxes only the vertices next to one the previous sweep changed (a bit per vertex dedups
-// the list), so a block costs about what its wavefront touches instead of 256 vertices a sweep.
+// In-block work lists (a bit per vertex dedups them): a block costs about what its wavefront
+// touches, not 256 vertices an inner sweep.
 shared uint dirty_bits[2][RELAX_BLOCK / 32u];
 shared uint dirty_list[2][RELAX_BLOCK];
 shared uint dirty_count[2];
@@ -59,15 +61,15 @@ uvec4 Candidate(uvec4 best, uvec4 nd, uint len) {
 void Relax(uint i, uint local, uint block, uint next) {
   if (i >= pc.count) return;
   const uint v = pc.first + i;
-  const uvec4 own = dist[v];
+  const uvec4 own = imageLoad(dist, int(v));
   uvec4 best = own;
   const uint e0 = texelFetch(offsets, int(i)).x, e1 = texelFetch(offsets, int(i + 1u)).x;
   for (uint e = e0; e < e1; ++e) {
     const uvec2 nl = texelFetch(edges, int(e - pc.edge_base)).xy;
-    best = Candidate(best, dist[nl.x], nl.y);
+    best = Candidate(best, imageLoad(dist, int(nl.x)), nl.y);
   }
   if (any(notEqual(best, own))) {
-    dist[v] = best;
+    imageStore(dist, int(v), best);
     atomicOr(changed_bits[local >> 5u], 1u << (local & 31u));
     for (uint e = e0; e < e1; ++e) {
       const uint u = texelFetch(edges, int(e - pc.edge_base)).x;
@@ -98,7 +100,7 @@ void main() {
   const uint lane = gl_LocalInvocationID.x;
   const uint block_base = block * RELAX_BLOCK - pc.first;  // chunk-local index of the block's first vertex
   // Inner sweep 0's list: every vertex (sweep 0) or those pending (a neighbour in another block
-  // changed, or this block stopped at INNER_SWEEPS), taken atomically: bits set meanwhile stay
+  // changed, or this block stopped at the inner cap), taken atomically: bits set meanwhile stay
   // for the next sweep, which their setters flagged this block for.
   if (lane < RELAX_BLOCK / 32u) {
     dirty_bits[0][lane] = pc.all != 0u ? ~0u : atomicExchange(blocks[pc.pending_offset + block * (RELAX_BLOCK / 32u) + lane], 0u);
@@ -117,9 +119,9 @@ void main() {
   memoryBarrierShared();
   barrier();
   // Each inner sweep relaxes its list and builds the next, until one changes nothing (or
-  // INNER_SWEEPS: the rest stays pending and the block flags itself).
+  // pc.inner_sweeps: the rest stays pending and the block flags itself).
   bool settled = false;
-  for (uint inner = 0u; inner < INNER_SWEEPS; ++inner) {
+  for (uint inner = 0u; inner < pc.inner_sweeps; ++inner) {
     const uint cur = inner & 1u, next = cur ^ 1u;
     const uint count = dirty_count[cur];
     if (count == 0u) {  // uniform: read by every lane after the barrier
@@ -131,7 +133,7 @@ void main() {
       Relax(block_base + local, local, block, next);
     }
     memoryBarrierShared();
-    memoryBarrierBuffer();
+    memoryBarrierImage();
     barrier();
     // Everyone has read list `cur` (and its count): clear it for inner sweep + 2.
     if (lane < RELAX_BLOCK / 32u) dirty_bits[cur][lane] = 0u;
@@ -140,8 +142,8 @@ void main() {
     barrier();
   }
   if (!settled) {
-    settled = dirty_count[INNER_SWEEPS & 1u] == 0u;
-    const uint rest = lane < RELAX_BLOCK / 32u ? dirty_bits[INNER_SWEEPS & 1u][lane] : 0u;
+    settled = dirty_count[pc.inner_sweeps & 1u] == 0u;
+    const uint rest = lane < RELAX_BLOCK / 32u ? dirty_bits[pc.inner_sweeps & 1u][lane] : 0u;
     if (rest != 0u) atomicOr(blocks[pc.pending_offset + block * (RELAX_BLOCK / 32u) + lane], rest);
   }
   const uint mine = (changed_bits[lane >> 3u] >> (4u * (lane & 7u))) & 0xfu;

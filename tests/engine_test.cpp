@@ -175,6 +175,7 @@ TEST_F(VulkanTest, TexelViewsCheckTheirRangeAndBinding) {
   StorageBuffer a(ctx(), 4096, HostAccess::None);
   EXPECT_NO_THROW(TexelView(ctx(), a, VK_FORMAT_R32G32B32A32_SFLOAT, 16));
   EXPECT_NO_THROW(TexelView(ctx(), a, VK_FORMAT_R32G32B32A32_UINT, 16, 0, 1024));
+  EXPECT_NO_THROW(TexelView(ctx(), a, VK_FORMAT_R32G32B32A32_UINT, 16, 0, 1024, true));  // storage texel buffer (rgba32ui: required of every device)
   EXPECT_THROW(TexelView(ctx(), a, VK_FORMAT_R32G32B32A32_SFLOAT, 16, 4096 - 512, 1024), VulkanError);  // past the end
   EXPECT_THROW(TexelView(ctx(), a, VK_FORMAT_R32G32B32A32_SFLOAT, 16, 0, 1000), VulkanError);  // not whole texels
   if (info.min_texel_buffer_offset_alignment > 1) {
@@ -185,6 +186,8 @@ TEST_F(VulkanTest, TexelViewsCheckTheirRangeAndBinding) {
     StorageBuffer big(ctx(), (uint64_t{info.max_texel_buffer_elements} + 1) * 16, HostAccess::None);
     EXPECT_THROW(TexelView(ctx(), big, VK_FORMAT_R32G32B32A32_SFLOAT, 16), VulkanError);
   }
+  EXPECT_THROW(ComputePipeline(ctx(), {"scale", shaders::scale_comp(), 2, 8, {64}, 0b01, 0b01}), VulkanError);  // both kinds
+  EXPECT_THROW(ComputePipeline(ctx(), {"scale", shaders::scale_comp(), 2, 8, {64}, 0, 0b100}), VulkanError);  // past the bindings
   ComputePipeline pipeline(ctx(), {"scale", shaders::scale_comp(), 2, 8, {64}});
   const TexelView view(ctx(), a, VK_FORMAT_R32G32B32A32_SFLOAT, 16);
   Sequence seq(ctx());

@@ -305,6 +305,29 @@ TEST_F(SkinWeightsPassTest, GpuMatchesAcrossChunksAndWithoutConnectivity) {
   }
 }
 
+TEST_F(SkinWeightsPassTest, GpuMatchesAtTheShortestAndALongReach) {
+  // Reach 2: the ambiguous vertices next to no seed are reached by no group (the weights'
+  // fallback to every bone). Reach 3000 (30 mm) with 2 inner sweeps a block: paths cross many
+  // blocks, and blocks stop at the inner-sweep cap and resume from their pending vertices in a
+  // later sweep.
+  for (uint32_t reach : {2u, 3000u}) {
+    SCOPED_TRACE("reach " + std::to_string(reach));
+    Rigged cpu = Rig(test::CachedHand(60'000));
+    cpu.job.reach = reach;
+    cpu.job.Run(2);
+    Rigged gpu = Rig(test::CachedHand(60'000));
+    gpu.job.reach = reach;
+    SkinWeightsPass pass(ctx());
+    pass.max_chunk_vertices = 16384;
+    if (reach > 2) pass.max_inner_sweeps = 2;
+    pass.Run(gpu.job);
+    EXPECT_TRUE(gpu.stats.converged);
+    ExpectSameResults(cpu, gpu);
+    std::printf("reach %u: %u sweeps, %u fallback vertices\n", reach, gpu.stats.sweeps, gpu.stats.fallback_vertices);
+    if (reach == 2) EXPECT_GT(cpu.stats.fallback_vertices, 0u);
+  }
+}
+
 TEST(SkinWeights, InvalidJobsAreRejectedWithTheReason) {
   Rigged r = Rig(test::CachedHand(20'000));
   EXPECT_TRUE(r.job.Validate()) << r.job.Problem();

@@ -84,6 +84,7 @@ class SkinWeightsPass {
   double last_device_ms() const { return last_device_ms_; }
   uint32_t max_sweeps = 1024;         // relaxation sweeps before giving up on exact convergence
   uint32_t max_chunk_vertices = 0;    // > 0: smaller bindings than the device needs (tests)
+  uint32_t max_inner_sweeps = 32;     // relaxation sweeps of a block in one dispatch before it resumes in the next (tests: fewer)
 
  private:
   engine::Context& ctx_;

@@ -33,7 +33,7 @@ struct ActivePush {
   uint32_t block_first, block_count, block_total, all, changed_in, list_offset, length_index, mask_offset;
 };
 struct RelaxPush {
-  uint32_t count, first, edge_base, reach, flag_index, changed_out, list_offset, length_index, all, pending_offset;
+  uint32_t count, first, edge_base, reach, flag_index, changed_out, list_offset, length_index, all, pending_offset, inner_sweeps;
 };
 struct WeightsPush {
   QuadWalk walk;
@@ -46,7 +46,7 @@ struct SmoothPush {
   uint32_t count, first, edge_base;
   float alpha;
 };
-static_assert(sizeof(SeedPush) == 44 && sizeof(ActivePush) == 32 && sizeof(RelaxPush) == 40 && sizeof(WeightsPush) == 80 &&
+static_assert(sizeof(SeedPush) == 44 && sizeof(ActivePush) == 32 && sizeof(RelaxPush) == 44 && sizeof(WeightsPush) == 80 &&
               sizeof(SmoothPush) == 36);
 
 // Sweeps recorded per submission: a 1M-vertex hand converges in about 12, and a sweep past
@@ -70,7 +70,7 @@ SkinWeightsPass::SkinWeightsPass(engine::Context& ctx)
     : ctx_(ctx),
       seed_(ctx, {"skin_seed", shaders::skin_seed_comp(), 6, sizeof(SeedPush), {}, 0b010011}),
       active_(ctx, {"skin_active", shaders::skin_active_comp(), 3, sizeof(ActivePush), {}}),
-      relax_(ctx, {"skin_relax", shaders::skin_relax_comp(), 6, sizeof(RelaxPush), {}, 0b000011}),
+      relax_(ctx, {"skin_relax", shaders::skin_relax_comp(), 6, sizeof(RelaxPush), {}, 0b000011, 0b000100}),
       weights_(ctx, {"skin_weights", shaders::skin_weights_comp(), 6, sizeof(WeightsPush), {}, 0b100111}),
       smooth_(ctx, {"skin_smooth", shaders::skin_smooth_comp(), 4, sizeof(SmoothPush), {}, 0b0111}) {}
 
@@ -173,6 +173,7 @@ void SkinWeightsPass::Run(const SkinWeightsJob& job) {
   const TexelView bone_f(ctx_, bones_, VK_FORMAT_R32G32B32A32_SFLOAT, 16, 0, kMaxSkinBones * sizeof(skin_detail::GpuBone));
   const TexelView bone_u(ctx_, bones_, VK_FORMAT_R32G32B32A32_UINT, 16, 0, kMaxSkinBones * sizeof(skin_detail::GpuBone));
   const TexelView distance_view(ctx_, distance_, VK_FORMAT_R32G32B32A32_UINT, 16, 0, padded * 16);
+  const TexelView distance_image(ctx_, distance_, VK_FORMAT_R32G32B32A32_UINT, 16, 0, padded * 16, true);
   const TexelView state_view[2] = {TexelView(ctx_, state_[0], VK_FORMAT_R32G32B32A32_UINT, 16, 0, padded * 16),
                                    TexelView(ctx_, state_[1], VK_FORMAT_R32G32B32A32_UINT, 16, 0, padded * 16)};
 
@@ -229,8 +230,9 @@ void SkinWeightsPass::Run(const SkinWeightsJob& job) {
         const auto& c = chunks[ci];
         const uint32_t b0 = c.first / skin_detail::kRelaxBlock;
         RelaxPush push{c.count, c.first, c.edge_base, job.reach, kSweepCounter + s, changed_out,
-                       2 * block_total + b0, 4 * static_cast<uint32_t>(ci), sweep == 0 ? 1u : 0u, pending_offset};
-        seq.DispatchIndirect(relax_, {views[ci].offsets, views[ci].edges, distance_, flags_, blocks_, args_}, push,
+                       2 * block_total + b0, 4 * static_cast<uint32_t>(ci), sweep == 0 ? 1u : 0u, pending_offset,
+                       std::max(1u, max_inner_sweeps)};
+        seq.DispatchIndirect(relax_, {views[ci].offsets, views[ci].edges, distance_image, flags_, blocks_, args_}, push,
                              args_, 16 * ci);
       }
       seq.EndTimer();
