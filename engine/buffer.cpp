@@ -110,12 +110,13 @@ void Buffer::InvalidateForHostReads(VkDeviceSize offset, VkDeviceSize size) cons
   Check(vkInvalidateMappedMemoryRanges(ctx_->device(), 1, &r), "vkInvalidateMappedMemoryRanges");
 }
 
-StorageBuffer::StorageBuffer(Context& ctx, VkDeviceSize size, HostAccess access, bool force_staging)
-    : size_(size), access_(access) {
-  const VkBufferUsageFlags usage =
-      VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT | VK_BUFFER_USAGE_STORAGE_TEXEL_BUFFER_BIT |
-      VK_BUFFER_USAGE_TRANSFER_SRC_BIT |
-      VK_BUFFER_USAGE_TRANSFER_DST_BIT | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT;
+StorageBuffer::StorageBuffer(Context& ctx, VkDeviceSize size, HostAccess access, bool force_staging, bool storage_texels)
+    : size_(size), access_(access), storage_texels_(storage_texels) {
+  // Storage texel usage only where asked: with it, every view's format must support storage.
+  const VkBufferUsageFlags usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT |
+                                   (storage_texels ? VK_BUFFER_USAGE_STORAGE_TEXEL_BUFFER_BIT : 0u) |
+                                   VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT |
+                                   VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT;
   device_ = Buffer(ctx, size, usage, MemoryKind::Device);
   if (access != HostAccess::None && (!device_.mapped() || force_staging)) {
     const MemoryKind kind = access == HostAccess::Write ? MemoryKind::HostUpload : MemoryKind::HostReadback;
@@ -138,6 +139,7 @@ TexelView::TexelView(Context& ctx, const StorageBuffer& buffer, VkFormat format,
     throw VulkanError("texel view of " + std::to_string(range) + " bytes at " + std::to_string(offset) +
                       " is misaligned or exceeds the device's limits");
   }
+  if (storage && !buffer.storage_texels()) throw VulkanError("storage texel view of a buffer made without storage_texels");
   VkFormatProperties fp;
   vkGetPhysicalDeviceFormatProperties(ctx.physical_device(), format, &fp);
   const VkFormatFeatureFlags need = storage ? VK_FORMAT_FEATURE_STORAGE_TEXEL_BUFFER_BIT : VK_FORMAT_FEATURE_UNIFORM_TEXEL_BUFFER_BIT;

@@ -55,13 +55,15 @@ class StorageBuffer {
  public:
   StorageBuffer() = default;
   // force_staging: a staging buffer even where the device memory is host-visible (tests the
-  // discrete-GPU path on unified memory).
-  StorageBuffer(Context& ctx, VkDeviceSize size, HostAccess access, bool force_staging = false);
+  // discrete-GPU path on unified memory). storage_texels: also usable through storage texel
+  // views (TexelView with storage; then every view's format must support storage texels).
+  StorageBuffer(Context& ctx, VkDeviceSize size, HostAccess access, bool force_staging = false, bool storage_texels = false);
 
   VkBuffer handle() const { return device_.handle(); }
   VkDeviceSize size() const { return size_; }
   bool staged() const { return staging_.handle() != VK_NULL_HANDLE; }
   HostAccess access() const { return access_; }
+  bool storage_texels() const { return storage_texels_; }
   // The host's copy (the staging buffer, or the device buffer itself on unified memory).
   std::span<std::byte> host() const;
   template <class T>
@@ -79,6 +81,7 @@ class StorageBuffer {
   Buffer staging_;
   VkDeviceSize size_ = 0;
   HostAccess access_ = HostAccess::None;
+  bool storage_texels_ = false;
 };
 
 // A formatted view of (a range of) a StorageBuffer, bound as a uniform texel buffer

@@ -175,7 +175,9 @@ TEST_F(VulkanTest, TexelViewsCheckTheirRangeAndBinding) {
   StorageBuffer a(ctx(), 4096, HostAccess::None);
   EXPECT_NO_THROW(TexelView(ctx(), a, VK_FORMAT_R32G32B32A32_SFLOAT, 16));
   EXPECT_NO_THROW(TexelView(ctx(), a, VK_FORMAT_R32G32B32A32_UINT, 16, 0, 1024));
-  EXPECT_NO_THROW(TexelView(ctx(), a, VK_FORMAT_R32G32B32A32_UINT, 16, 0, 1024, true));  // storage texel buffer (rgba32ui: required of every device)
+  EXPECT_THROW(TexelView(ctx(), a, VK_FORMAT_R32G32B32A32_UINT, 16, 0, 1024, true), VulkanError);  // made without storage texels
+  StorageBuffer st(ctx(), 4096, HostAccess::None, false, true);
+  EXPECT_NO_THROW(TexelView(ctx(), st, VK_FORMAT_R32G32B32A32_UINT, 16, 0, 1024, true));  // rgba32ui: required of every device
   EXPECT_THROW(TexelView(ctx(), a, VK_FORMAT_R32G32B32A32_SFLOAT, 16, 4096 - 512, 1024), VulkanError);  // past the end
   EXPECT_THROW(TexelView(ctx(), a, VK_FORMAT_R32G32B32A32_SFLOAT, 16, 0, 1000), VulkanError);  // not whole texels
   if (info.min_texel_buffer_offset_alignment > 1) {

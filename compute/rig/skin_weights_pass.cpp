@@ -57,11 +57,12 @@ constexpr uint32_t kCounters = 64;
 
 // Keeps `buffer` if it is large enough, else allocates `bytes` (large fresh allocations fault in
 // slowly, so buffers live across runs).
-void Ensure(engine::Context& ctx, engine::StorageBuffer& buffer, uint64_t bytes, engine::HostAccess access) {
+void Ensure(engine::Context& ctx, engine::StorageBuffer& buffer, uint64_t bytes, engine::HostAccess access,
+            bool storage_texels = false) {
   bytes = std::max<uint64_t>(bytes, 16);
   if (buffer.handle() != VK_NULL_HANDLE && buffer.size() >= bytes) return;
   buffer = engine::StorageBuffer();
-  buffer = engine::StorageBuffer(ctx, bytes, access);
+  buffer = engine::StorageBuffer(ctx, bytes, access, false, storage_texels);
 }
 
 }  // namespace
@@ -101,7 +102,7 @@ void SkinWeightsPass::Run(const SkinWeightsJob& job) {
   Ensure(ctx_, offsets_, (uint64_t{n} + 1) * 4, HostAccess::Write);
   Ensure(ctx_, edges_, edges * 8, HostAccess::Write);
   Ensure(ctx_, bones_, kMaxSkinBones * sizeof(skin_detail::GpuBone), HostAccess::Write);
-  Ensure(ctx_, distance_, padded * 16, HostAccess::Read);
+  Ensure(ctx_, distance_, padded * 16, HostAccess::Read, true);  // relaxed through a storage texel view
   Ensure(ctx_, state_[0], padded * 16, HostAccess::Read);
   Ensure(ctx_, state_[1], padded * 16, HostAccess::Read);
   Ensure(ctx_, flags_, kCounters * 4, HostAccess::Read);
