@@ -46,7 +46,9 @@ layout(push_constant) uniform Push {
 shared uint dirty_bits[2][RELAX_BLOCK / 32u];
 shared uint dirty_list[2][RELAX_BLOCK];
 shared uint dirty_count[2];
-shared uint changed_bits[RELAX_BLOCK / 32u];  // vertices changed in this dispatch (their neighbour blocks are flagged)
+shared uint changed_bits[RELAX_BLOCK / 32u];
+shared uint round_changes;  // vertices a whole-block inner sweep changed
+#define LIST_SWITCH 32u  // vertices changed in this dispatch (their neighbour blocks are flagged)
 
 uvec4 Candidate(uvec4 best, uvec4 nd, uint len) {
   uvec4 lo = (nd & 0xffffu) + len;
@@ -56,27 +58,30 @@ uvec4 Candidate(uvec4 best, uvec4 nd, uint len) {
   return min(best & 0xffffu, lo) | (min(best >> 16u, hi) << 16u);
 }
 
-// Relaxes vertex i (chunk-local; `local` its index in the block); when it changed, lists its
-// neighbours inside the block for inner sweep `next`.
-void Relax(uint i, uint local, uint block, uint next) {
-  if (i >= pc.count) return;
+// Relaxes vertex i (chunk-local); returns whether it changed.
+bool Relax(uint i) {
+  if (i >= pc.count) return false;
   const uint v = pc.first + i;
   const uvec4 own = imageLoad(dist, int(v));
   uvec4 best = own;
-  const uint e0 = texelFetch(offsets, int(i)).x, e1 = texelFetch(offsets, int(i + 1u)).x;
-  for (uint e = e0; e < e1; ++e) {
+  const uint e1 = texelFetch(offsets, int(i + 1u)).x;
+  for (uint e = texelFetch(offsets, int(i)).x; e < e1; ++e) {
     const uvec2 nl = texelFetch(edges, int(e - pc.edge_base)).xy;
     best = Candidate(best, imageLoad(dist, int(nl.x)), nl.y);
   }
-  if (any(notEqual(best, own))) {
-    imageStore(dist, int(v), best);
-    atomicOr(changed_bits[local >> 5u], 1u << (local & 31u));
-    for (uint e = e0; e < e1; ++e) {
-      const uint u = texelFetch(edges, int(e - pc.edge_base)).x;
-      if (u / RELAX_BLOCK == block) {
-        const uint lu = u % RELAX_BLOCK, bit = 1u << (lu & 31u);
-        if ((atomicOr(dirty_bits[next][lu >> 5u], bit) & bit) == 0u) dirty_list[next][atomicAdd(dirty_count[next], 1u)] = lu;
-      }
+  const bool changed = any(notEqual(best, own));
+  if (changed) imageStore(dist, int(v), best);
+  return changed;
+}
+
+// Lists vertex i's neighbours inside `block` for list `next` (once each).
+void ListNeighbours(uint i, uint block, uint next) {
+  const uint e1 = texelFetch(offsets, int(i + 1u)).x;
+  for (uint e = texelFetch(offsets, int(i)).x; e < e1; ++e) {
+    const uint u = texelFetch(edges, int(e - pc.edge_base)).x;
+    if (u / RELAX_BLOCK == block) {
+      const uint lu = u % RELAX_BLOCK, bit = 1u << (lu & 31u);
+      if ((atomicOr(dirty_bits[next][lu >> 5u], bit) & bit) == 0u) dirty_list[next][atomicAdd(dirty_count[next], 1u)] = lu;
     }
   }
 }
@@ -99,30 +104,66 @@ void main() {
   const uint block = blocks[pc.list_offset + gl_WorkGroupID.x];  // global block index
   const uint lane = gl_LocalInvocationID.x;
   const uint block_base = block * RELAX_BLOCK - pc.first;  // chunk-local index of the block's first vertex
-  // Inner sweep 0's list: every vertex (sweep 0) or those pending (a neighbour in another block
-  // changed, or this block stopped at the inner cap), taken atomically: bits set meanwhile stay
-  // for the next sweep, which their setters flagged this block for.
   if (lane < RELAX_BLOCK / 32u) {
-    dirty_bits[0][lane] = pc.all != 0u ? ~0u : atomicExchange(blocks[pc.pending_offset + block * (RELAX_BLOCK / 32u) + lane], 0u);
+    dirty_bits[0][lane] = 0u;
     dirty_bits[1][lane] = 0u;
     changed_bits[lane] = 0u;
   }
   if (lane < 2u) dirty_count[lane] = 0u;
+  if (lane == 0u) round_changes = 0u;
   memoryBarrierShared();
   barrier();
-  {
+  uint inner = 0u;
+  bool settled = false, full = pc.all != 0u;
+  // Sweep 0: whole-block inner sweeps (4 vertices a lane) while many vertices change; once few
+  // do (<= LIST_SWITCH), lists of their neighbours take over.
+  while (full && inner < pc.inner_sweeps) {
+    uint bits = 0u;
+    for (uint j = 0u; j < 4u; ++j) bits |= Relax(block_base + 4u * lane + j) ? 1u << j : 0u;
+    if (bits != 0u) {
+      atomicOr(changed_bits[lane >> 3u], bits << (4u * (lane & 7u)));
+      atomicAdd(round_changes, bitCount(bits));
+    }
+    memoryBarrierShared();
+    memoryBarrierImage();
+    barrier();
+    const uint changes = round_changes;  // uniform
+    ++inner;
+    barrier();  // everyone has read it before lane 0 clears it
+    if (lane == 0u) round_changes = 0u;
+    if (changes == 0u) {
+      settled = true;
+      break;
+    }
+    if (changes <= LIST_SWITCH || inner == pc.inner_sweeps) {
+      for (uint j = 0u; j < 4u; ++j) {
+        if ((bits & (1u << j)) != 0u) ListNeighbours(block_base + 4u * lane + j, block, 0u);
+      }
+      full = false;
+    }
+    memoryBarrierShared();
+    barrier();
+  }
+  // Later sweeps: the first list holds the pending vertices (a neighbour in another block
+  // changed, or this block stopped at the inner cap), taken atomically: bits set meanwhile stay
+  // for the next sweep, which their setters flagged this block for.
+  if (pc.all == 0u) {
+    const uint taken = lane < RELAX_BLOCK / 32u ? atomicExchange(blocks[pc.pending_offset + block * (RELAX_BLOCK / 32u) + lane], 0u) : 0u;
+    if (taken != 0u) atomicOr(dirty_bits[0][lane], taken);
+    memoryBarrierShared();
+    barrier();
     const uint mine = (dirty_bits[0][lane >> 3u] >> (4u * (lane & 7u))) & 0xfu;
     for (uint j = 0u; j < 4u; ++j) {
       if ((mine & (1u << j)) != 0u && block_base + 4u * lane + j < pc.count) dirty_list[0][atomicAdd(dirty_count[0], 1u)] = 4u * lane + j;
     }
+    memoryBarrierShared();
+    barrier();
   }
-  memoryBarrierShared();
-  barrier();
-  // Each inner sweep relaxes its list and builds the next, until one changes nothing (or
-  // pc.inner_sweeps: the rest stays pending and the block flags itself).
-  bool settled = false;
-  for (uint inner = 0u; inner < pc.inner_sweeps; ++inner) {
-    const uint cur = inner & 1u, next = cur ^ 1u;
+  // List sweeps: each relaxes its list and builds the next, until one changes nothing (or the
+  // inner cap: the rest stays pending and the block flags itself).
+  uint t = 0u;  // list sweeps done; list t & 1 is the current one
+  for (; !settled && inner < pc.inner_sweeps; ++inner, ++t) {
+    const uint cur = t & 1u, next = cur ^ 1u;
     const uint count = dirty_count[cur];
     if (count == 0u) {  // uniform: read by every lane after the barrier
       settled = true;
@@ -130,20 +171,23 @@ void main() {
     }
     for (uint k = lane; k < count; k += LANES) {
       const uint local = dirty_list[cur][k];
-      Relax(block_base + local, local, block, next);
+      if (Relax(block_base + local)) {
+        atomicOr(changed_bits[local >> 5u], 1u << (local & 31u));
+        ListNeighbours(block_base + local, block, next);
+      }
     }
     memoryBarrierShared();
     memoryBarrierImage();
     barrier();
-    // Everyone has read list `cur` (and its count): clear it for inner sweep + 2.
+    // Everyone has read list `cur` (and its count): clear it for list sweep t + 2.
     if (lane < RELAX_BLOCK / 32u) dirty_bits[cur][lane] = 0u;
     if (lane == 0u) dirty_count[cur] = 0u;
     memoryBarrierShared();
     barrier();
   }
   if (!settled) {
-    settled = dirty_count[pc.inner_sweeps & 1u] == 0u;
-    const uint rest = lane < RELAX_BLOCK / 32u ? dirty_bits[pc.inner_sweeps & 1u][lane] : 0u;
+    settled = dirty_count[t & 1u] == 0u;
+    const uint rest = lane < RELAX_BLOCK / 32u ? dirty_bits[t & 1u][lane] : 0u;
     if (rest != 0u) atomicOr(blocks[pc.pending_offset + block * (RELAX_BLOCK / 32u) + lane], rest);
   }
   const uint mine = (changed_bits[lane >> 3u] >> (4u * (lane & 7u))) & 0xfu;
