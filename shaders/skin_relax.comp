@@ -4,11 +4,11 @@
 // only (one workgroup per block, listed by skin_active). Reading neighbours that other
 // workgroups are updating is harmless: every value read is the length of a real path, so the
 // sweeps converge to the exact shortest distances, and a sweep that changes nothing proves it.
-// Work follows the changes: within a block, inner sweeps relax lists of the vertices next to
-// one that changed; a vertex that changed marks its neighbours in other blocks pending (a bit
-// per vertex) and flags their blocks for the next sweep, which relaxes only the pending ones
-// (sweep 0: every vertex of its blocks). A block still changing after pc.inner_sweeps keeps its
-// list as pending bits and flags itself.
+// Work follows the changes: sweep 0 relaxes its blocks whole while many vertices change, then,
+// like every later sweep, relaxes lists of the vertices next to one that changed; a vertex that
+// changed marks its neighbours in other blocks pending (a bit per vertex) and flags their
+// blocks for the next sweep, which starts from the pending ones. A block still changing after
+// pc.inner_sweeps keeps its list as pending bits and flags itself.
 #extension GL_GOOGLE_include_directive : require
 #include "skin_common.glsl"
 
@@ -34,7 +34,7 @@ layout(push_constant) uniform Push {
   uint changed_out;   // offset of this sweep's changed flags in Blocks
   uint list_offset;   // offset of this chunk's active list in Blocks
   uint length_index;  // index of its length in Args
-  uint all;           // 1: relax every vertex of the listed blocks first (sweep 0), else only their pending ones
+  uint all;           // 1: sweep 0 (whole blocks first), else start from the pending vertices
   uint pending_offset;  // offset in Blocks of the pending bits (a bit per vertex, 8 words per block)
   uint inner_sweeps;    // inner sweeps of a block before the rest waits for the next sweep (>= 1)
 } pc;
@@ -46,9 +46,9 @@ layout(push_constant) uniform Push {
 shared uint dirty_bits[2][RELAX_BLOCK / 32u];
 shared uint dirty_list[2][RELAX_BLOCK];
 shared uint dirty_count[2];
-shared uint changed_bits[RELAX_BLOCK / 32u];
+shared uint changed_bits[RELAX_BLOCK / 32u];  // vertices changed in this dispatch (their neighbour blocks are flagged)
 shared uint round_changes;  // vertices a whole-block inner sweep changed
-#define LIST_SWITCH 32u  // vertices changed in this dispatch (their neighbour blocks are flagged)
+#define LIST_SWITCH 32u     // sweep 0 turns to lists once an inner sweep changes at most this many
 
 uvec4 Candidate(uvec4 best, uvec4 nd, uint len) {
   uvec4 lo = (nd & 0xffffu) + len;
