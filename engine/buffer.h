@@ -55,13 +55,15 @@ class StorageBuffer {
  public:
   StorageBuffer() = default;
   // force_staging: a staging buffer even where the device memory is host-visible (tests the
-  // discrete-GPU path on unified memory).
-  StorageBuffer(Context& ctx, VkDeviceSize size, HostAccess access, bool force_staging = false);
+  // discrete-GPU path on unified memory). storage_texels: also usable through storage texel
+  // views (TexelView with storage; then every view's format must support storage texels).
+  StorageBuffer(Context& ctx, VkDeviceSize size, HostAccess access, bool force_staging = false, bool storage_texels = false);
 
   VkBuffer handle() const { return device_.handle(); }
   VkDeviceSize size() const { return size_; }
   bool staged() const { return staging_.handle() != VK_NULL_HANDLE; }
   HostAccess access() const { return access_; }
+  bool storage_texels() const { return storage_texels_; }
   // The host's copy (the staging buffer, or the device buffer itself on unified memory).
   std::span<std::byte> host() const;
   template <class T>
@@ -79,18 +81,21 @@ class StorageBuffer {
   Buffer staging_;
   VkDeviceSize size_ = 0;
   HostAccess access_ = HostAccess::None;
+  bool storage_texels_ = false;
 };
 
 // A formatted view of (a range of) a StorageBuffer, bound as a uniform texel buffer
-// (texelFetch on a samplerBuffer): lavapipe fetches a texel's channels as one vector per lane
-// where a storage or uniform load gathers them scalar by scalar. Throws VulkanError when the
-// device cannot use `format` for uniform texel buffers, when the offset is not a multiple of
+// (texelFetch on a samplerBuffer) or a storage texel buffer (imageLoad/imageStore on an
+// imageBuffer): lavapipe fetches a texel's channels as one vector per lane where a storage or
+// uniform load gathers them scalar by scalar. Throws VulkanError when the device cannot use
+// `format` for that kind of texel buffer, when the offset is not a multiple of
 // minTexelBufferOffsetAlignment or the view exceeds maxTexelBufferElements.
 class TexelView {
  public:
   TexelView() = default;
+  // storage: for a storage texel buffer binding (imageBuffer, read and written by the shader).
   TexelView(Context& ctx, const StorageBuffer& buffer, VkFormat format, uint32_t texel_bytes, VkDeviceSize offset = 0,
-            VkDeviceSize range = VK_WHOLE_SIZE);
+            VkDeviceSize range = VK_WHOLE_SIZE, bool storage = false);
   ~TexelView();
   TexelView(TexelView&& other) noexcept;
   TexelView& operator=(TexelView&& other) noexcept;

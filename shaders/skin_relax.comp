@@ -4,20 +4,23 @@
 // only (one workgroup per block, listed by skin_active). Reading neighbours that other
 // workgroups are updating is harmless: every value read is the length of a real path, so the
 // sweeps converge to the exact shortest distances, and a sweep that changes nothing proves it.
-// A vertex that changed flags, for the next sweep, the blocks of its neighbours outside its
-// own block (the graph is symmetric: only those can have been invalidated); a block still
-// changing after INNER_SWEEPS flags itself.
+// Work follows the changes: sweep 0 relaxes its blocks whole while many vertices change, then,
+// like every later sweep, relaxes lists of the vertices next to one that changed; a vertex that
+// changed marks its neighbours in other blocks pending (a bit per vertex) and flags their
+// blocks for the next sweep, which starts from the pending ones. A block still changing after
+// pc.inner_sweeps keeps its list as pending bits and flags itself.
 #extension GL_GOOGLE_include_directive : require
 #include "skin_common.glsl"
 
 layout(local_size_x = RELAX_BLOCK / 4u) in;
 
-// The graph arrives through uniform texel buffers (one vector per lane on lavapipe, where a
-// storage load goes lane by lane and component by component). The distances cannot: a texel
-// view of the buffer relaxed in place would race with this dispatch's own writes.
+// The graph arrives through uniform texel buffers, the distances through a coherent storage
+// texel buffer (read and written in place: a uniform texel view would not see this dispatch's
+// own writes after a barrier): on lavapipe a texel is one vector per lane, where a storage
+// buffer load goes lane by lane and component by component (with a branch for each).
 layout(binding = 0) uniform usamplerBuffer offsets;  // this chunk's rows (count + 1), r32ui
 layout(binding = 1) uniform usamplerBuffer edges;    // neighbour, length (rg32ui); from edge_base
-layout(std430, binding = 2) coherent buffer Distance { uvec4 dist[]; };  // whole mesh, relaxed in place
+layout(rgba32ui, binding = 2) coherent uniform uimageBuffer dist;  // whole mesh (8 u16 group distances a texel), relaxed in place
 layout(std430, binding = 3) buffer Counters { uint counters[]; };  // [flag_index]: blocks that changed
 layout(std430, binding = 5) readonly buffer Args { uint args[]; };  // [length_index]: blocks listed (the indirect workgroup count)
 layout(std430, binding = 4) buffer Blocks { uint blocks[]; };  // changed flags (2 x blocks), active lists, seed codes
@@ -31,11 +34,21 @@ layout(push_constant) uniform Push {
   uint changed_out;   // offset of this sweep's changed flags in Blocks
   uint list_offset;   // offset of this chunk's active list in Blocks
   uint length_index;  // index of its length in Args
+  uint all;           // 1: sweep 0 (whole blocks first), else start from the pending vertices
+  uint pending_offset;  // offset in Blocks of the pending bits (a bit per vertex, 8 words per block)
+  uint inner_sweeps;    // inner sweeps of a block before the rest waits for the next sweep (>= 1)
 } pc;
 
-#define INNER_SWEEPS 16u
+#define LANES (RELAX_BLOCK / 4u)
 
-shared uint changed;
+// In-block work lists (a bit per vertex dedups them): a block costs about what its wavefront
+// touches, not 256 vertices an inner sweep.
+shared uint dirty_bits[2][RELAX_BLOCK / 32u];
+shared uint dirty_list[2][RELAX_BLOCK];
+shared uint dirty_count[2];
+shared uint changed_bits[RELAX_BLOCK / 32u];  // vertices changed in this dispatch (their neighbour blocks are flagged)
+shared uint round_changes;  // vertices a whole-block inner sweep changed
+#define LIST_SWITCH 32u     // sweep 0 turns to lists once an inner sweep changes at most this many
 
 uvec4 Candidate(uvec4 best, uvec4 nd, uint len) {
   uvec4 lo = (nd & 0xffffu) + len;
@@ -45,61 +58,145 @@ uvec4 Candidate(uvec4 best, uvec4 nd, uint len) {
   return min(best & 0xffffu, lo) | (min(best >> 16u, hi) << 16u);
 }
 
-// Returns whether vertex i changed.
+// Relaxes vertex i (chunk-local); returns whether it changed.
 bool Relax(uint i) {
   if (i >= pc.count) return false;
   const uint v = pc.first + i;
-  const uvec4 own = dist[v];
+  const uvec4 own = imageLoad(dist, int(v));
   uvec4 best = own;
   const uint e1 = texelFetch(offsets, int(i + 1u)).x;
   for (uint e = texelFetch(offsets, int(i)).x; e < e1; ++e) {
     const uvec2 nl = texelFetch(edges, int(e - pc.edge_base)).xy;
-    best = Candidate(best, dist[nl.x], nl.y);
+    best = Candidate(best, imageLoad(dist, int(nl.x)), nl.y);
   }
-  const bool differs = any(notEqual(best, own));
-  if (differs) {
-    dist[v] = best;
-    atomicOr(changed, 1u);
-  }
-  return differs;
+  const bool changed = any(notEqual(best, own));
+  if (changed) imageStore(dist, int(v), best);
+  return changed;
 }
 
-// Flags the blocks of vertex i's neighbours outside `block` for the next sweep.
+// Lists vertex i's neighbours inside `block` for list `next` (once each).
+void ListNeighbours(uint i, uint block, uint next) {
+  const uint e1 = texelFetch(offsets, int(i + 1u)).x;
+  for (uint e = texelFetch(offsets, int(i)).x; e < e1; ++e) {
+    const uint u = texelFetch(edges, int(e - pc.edge_base)).x;
+    if (u / RELAX_BLOCK == block) {
+      const uint lu = u % RELAX_BLOCK, bit = 1u << (lu & 31u);
+      if ((atomicOr(dirty_bits[next][lu >> 5u], bit) & bit) == 0u) dirty_list[next][atomicAdd(dirty_count[next], 1u)] = lu;
+    }
+  }
+}
+
+// Marks vertex i's neighbours outside `block` pending and flags their blocks for the next sweep.
 void FlagNeighbourBlocks(uint i, uint block) {
   if (i >= pc.count) return;
   const uint e1 = texelFetch(offsets, int(i + 1u)).x;
   for (uint e = texelFetch(offsets, int(i)).x; e < e1; ++e) {
-    const uint nb = texelFetch(edges, int(e - pc.edge_base)).x / RELAX_BLOCK;
-    if (nb != block) blocks[pc.changed_out + nb] = 1u;
+    const uint u = texelFetch(edges, int(e - pc.edge_base)).x;
+    if (u / RELAX_BLOCK != block) {
+      atomicOr(blocks[pc.pending_offset + u / 32u], 1u << (u & 31u));
+      blocks[pc.changed_out + u / RELAX_BLOCK] = 1u;
+    }
   }
 }
 
 void main() {
   if (gl_WorkGroupID.x >= args[pc.length_index]) return;  // uniform: the whole workgroup (never, when dispatched indirectly)
   const uint block = blocks[pc.list_offset + gl_WorkGroupID.x];  // global block index
-  const uint base = block * RELAX_BLOCK - pc.first + 4u * gl_LocalInvocationID.x;
-  // Relax the block until it settles (or INNER_SWEEPS): paths inside a block then cost one
-  // sweep, not one sweep per edge.
-  bool block_changed = false, settled = false;
-  uint lane_changed = 0u;  // bit j: vertex base + j changed in this sweep
-  for (uint inner = 0u; inner < INNER_SWEEPS; ++inner) {
-    if (gl_LocalInvocationID.x == 0u) changed = 0u;
+  const uint lane = gl_LocalInvocationID.x;
+  const uint block_base = block * RELAX_BLOCK - pc.first;  // chunk-local index of the block's first vertex
+  if (lane < RELAX_BLOCK / 32u) {
+    dirty_bits[0][lane] = 0u;
+    dirty_bits[1][lane] = 0u;
+    changed_bits[lane] = 0u;
+  }
+  if (lane < 2u) dirty_count[lane] = 0u;
+  if (lane == 0u) round_changes = 0u;
+  memoryBarrierShared();
+  barrier();
+  uint inner = 0u;
+  bool settled = false, full = pc.all != 0u;
+  // Sweep 0: whole-block inner sweeps (4 vertices a lane) while many vertices change; once few
+  // do (<= LIST_SWITCH), lists of their neighbours take over.
+  while (full && inner < pc.inner_sweeps) {
+    uint bits = 0u;
+    for (uint j = 0u; j < 4u; ++j) bits |= Relax(block_base + 4u * lane + j) ? 1u << j : 0u;
+    if (bits != 0u) {
+      atomicOr(changed_bits[lane >> 3u], bits << (4u * (lane & 7u)));
+      atomicAdd(round_changes, bitCount(bits));
+    }
+    memoryBarrierShared();
+    memoryBarrierImage();
     barrier();
-    for (uint j = 0u; j < 4u; ++j) lane_changed |= Relax(base + j) ? 1u << j : 0u;
-    memoryBarrierBuffer();
-    barrier();
-    const bool again = changed != 0u;
-    barrier();  // everyone has read `changed` before lane 0 clears it
-    if (!again) {
+    const uint changes = round_changes;  // uniform
+    ++inner;
+    barrier();  // everyone has read it before lane 0 clears it
+    if (lane == 0u) round_changes = 0u;
+    if (changes == 0u) {
       settled = true;
       break;
     }
-    block_changed = true;
+    if (changes <= LIST_SWITCH || inner == pc.inner_sweeps) {
+      for (uint j = 0u; j < 4u; ++j) {
+        if ((bits & (1u << j)) != 0u) ListNeighbours(block_base + 4u * lane + j, block, 0u);
+      }
+      full = false;
+    }
+    memoryBarrierShared();
+    barrier();
   }
+  // Later sweeps: the first list holds the pending vertices (a neighbour in another block
+  // changed, or this block stopped at the inner cap), taken atomically: bits set meanwhile stay
+  // for the next sweep, which their setters flagged this block for.
+  if (pc.all == 0u) {
+    const uint taken = lane < RELAX_BLOCK / 32u ? atomicExchange(blocks[pc.pending_offset + block * (RELAX_BLOCK / 32u) + lane], 0u) : 0u;
+    if (taken != 0u) atomicOr(dirty_bits[0][lane], taken);
+    memoryBarrierShared();
+    barrier();
+    const uint mine = (dirty_bits[0][lane >> 3u] >> (4u * (lane & 7u))) & 0xfu;
+    for (uint j = 0u; j < 4u; ++j) {
+      if ((mine & (1u << j)) != 0u && block_base + 4u * lane + j < pc.count) dirty_list[0][atomicAdd(dirty_count[0], 1u)] = 4u * lane + j;
+    }
+    memoryBarrierShared();
+    barrier();
+  }
+  // List sweeps: each relaxes its list and builds the next, until one changes nothing (or the
+  // inner cap: the rest stays pending and the block flags itself).
+  uint t = 0u;  // list sweeps done; list t & 1 is the current one
+  for (; !settled && inner < pc.inner_sweeps; ++inner, ++t) {
+    const uint cur = t & 1u, next = cur ^ 1u;
+    const uint count = dirty_count[cur];
+    if (count == 0u) {  // uniform: read by every lane after the barrier
+      settled = true;
+      break;
+    }
+    for (uint k = lane; k < count; k += LANES) {
+      const uint local = dirty_list[cur][k];
+      if (Relax(block_base + local)) {
+        atomicOr(changed_bits[local >> 5u], 1u << (local & 31u));
+        ListNeighbours(block_base + local, block, next);
+      }
+    }
+    memoryBarrierShared();
+    memoryBarrierImage();
+    barrier();
+    // Everyone has read list `cur` (and its count): clear it for list sweep t + 2.
+    if (lane < RELAX_BLOCK / 32u) dirty_bits[cur][lane] = 0u;
+    if (lane == 0u) dirty_count[cur] = 0u;
+    memoryBarrierShared();
+    barrier();
+  }
+  if (!settled) {
+    settled = dirty_count[t & 1u] == 0u;
+    const uint rest = lane < RELAX_BLOCK / 32u ? dirty_bits[t & 1u][lane] : 0u;
+    if (rest != 0u) atomicOr(blocks[pc.pending_offset + block * (RELAX_BLOCK / 32u) + lane], rest);
+  }
+  const uint mine = (changed_bits[lane >> 3u] >> (4u * (lane & 7u))) & 0xfu;
   for (uint j = 0u; j < 4u; ++j) {
-    if ((lane_changed & (1u << j)) != 0u) FlagNeighbourBlocks(base + j, block);
+    if ((mine & (1u << j)) != 0u) FlagNeighbourBlocks(block_base + 4u * lane + j, block);
   }
-  if (gl_LocalInvocationID.x == 0u && block_changed) {
+  bool block_changed = false;
+  for (uint w = 0u; w < RELAX_BLOCK / 32u; ++w) block_changed = block_changed || changed_bits[w] != 0u;
+  if (lane == 0u && block_changed) {
     if (!settled) blocks[pc.changed_out + block] = 1u;
     atomicAdd(counters[pc.flag_index], 1u);
   }

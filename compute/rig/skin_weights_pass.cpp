@@ -33,19 +33,20 @@ struct ActivePush {
   uint32_t block_first, block_count, block_total, all, changed_in, list_offset, length_index, mask_offset;
 };
 struct RelaxPush {
-  uint32_t count, first, edge_base, reach, flag_index, changed_out, list_offset, length_index;
+  uint32_t count, first, edge_base, reach, flag_index, changed_out, list_offset, length_index, all, pending_offset, inner_sweeps;
 };
 struct WeightsPush {
   QuadWalk walk;
   uint32_t count, first, bone_count, connectivity;
   float penalty_per_unit, fade_start, inv_fade;
+  uint32_t group_bones[kMaxSkinGroups];  // bones of each group (bit per bone)
 };
 struct SmoothPush {
   QuadWalk walk;
   uint32_t count, first, edge_base;
   float alpha;
 };
-static_assert(sizeof(SeedPush) == 44 && sizeof(ActivePush) == 32 && sizeof(RelaxPush) == 32 && sizeof(WeightsPush) == 48 &&
+static_assert(sizeof(SeedPush) == 44 && sizeof(ActivePush) == 32 && sizeof(RelaxPush) == 44 && sizeof(WeightsPush) == 80 &&
               sizeof(SmoothPush) == 36);
 
 // Sweeps recorded per submission: a 1M-vertex hand converges in about 12, and a sweep past
@@ -56,11 +57,12 @@ constexpr uint32_t kCounters = 64;
 
 // Keeps `buffer` if it is large enough, else allocates `bytes` (large fresh allocations fault in
 // slowly, so buffers live across runs).
-void Ensure(engine::Context& ctx, engine::StorageBuffer& buffer, uint64_t bytes, engine::HostAccess access) {
+void Ensure(engine::Context& ctx, engine::StorageBuffer& buffer, uint64_t bytes, engine::HostAccess access,
+            bool storage_texels = false) {
   bytes = std::max<uint64_t>(bytes, 16);
   if (buffer.handle() != VK_NULL_HANDLE && buffer.size() >= bytes) return;
   buffer = engine::StorageBuffer();
-  buffer = engine::StorageBuffer(ctx, bytes, access);
+  buffer = engine::StorageBuffer(ctx, bytes, access, false, storage_texels);
 }
 
 }  // namespace
@@ -69,7 +71,7 @@ SkinWeightsPass::SkinWeightsPass(engine::Context& ctx)
     : ctx_(ctx),
       seed_(ctx, {"skin_seed", shaders::skin_seed_comp(), 6, sizeof(SeedPush), {}, 0b010011}),
       active_(ctx, {"skin_active", shaders::skin_active_comp(), 3, sizeof(ActivePush), {}}),
-      relax_(ctx, {"skin_relax", shaders::skin_relax_comp(), 6, sizeof(RelaxPush), {}, 0b000011}),
+      relax_(ctx, {"skin_relax", shaders::skin_relax_comp(), 6, sizeof(RelaxPush), {}, 0b000011, 0b000100}),
       weights_(ctx, {"skin_weights", shaders::skin_weights_comp(), 6, sizeof(WeightsPush), {}, 0b100111}),
       smooth_(ctx, {"skin_smooth", shaders::skin_smooth_comp(), 4, sizeof(SmoothPush), {}, 0b0111}) {}
 
@@ -100,7 +102,7 @@ void SkinWeightsPass::Run(const SkinWeightsJob& job) {
   Ensure(ctx_, offsets_, (uint64_t{n} + 1) * 4, HostAccess::Write);
   Ensure(ctx_, edges_, edges * 8, HostAccess::Write);
   Ensure(ctx_, bones_, kMaxSkinBones * sizeof(skin_detail::GpuBone), HostAccess::Write);
-  Ensure(ctx_, distance_, padded * 16, HostAccess::Read);
+  Ensure(ctx_, distance_, padded * 16, HostAccess::Read, true);  // relaxed through a storage texel view
   Ensure(ctx_, state_[0], padded * 16, HostAccess::Read);
   Ensure(ctx_, state_[1], padded * 16, HostAccess::Read);
   Ensure(ctx_, flags_, kCounters * 4, HostAccess::Read);
@@ -142,7 +144,8 @@ void SkinWeightsPass::Run(const SkinWeightsJob& job) {
   // chunk the relaxation's indirect workgroup counts (x: its active list's length, 1, 1, pad),
   // a buffer of their own (the relaxation writes Blocks while a later chunk's counts are read).
   const uint32_t mask_offset = 3 * block_total;
-  Ensure(ctx_, blocks_, uint64_t{4} * block_total * 4, HostAccess::None);
+  const uint32_t pending_offset = 4 * block_total;  // then a bit per vertex (8 words per block)
+  Ensure(ctx_, blocks_, uint64_t{12} * block_total * 4, HostAccess::None);
   Ensure(ctx_, args_, chunks.size() * 16, HostAccess::None);
   if (!block_graph.empty()) std::memcpy(block_graph_.host().data(), block_graph.data(), block_graph.size() * 4);
   const auto gb = skin_detail::PackBones(job.bones);
@@ -171,6 +174,7 @@ void SkinWeightsPass::Run(const SkinWeightsJob& job) {
   const TexelView bone_f(ctx_, bones_, VK_FORMAT_R32G32B32A32_SFLOAT, 16, 0, kMaxSkinBones * sizeof(skin_detail::GpuBone));
   const TexelView bone_u(ctx_, bones_, VK_FORMAT_R32G32B32A32_UINT, 16, 0, kMaxSkinBones * sizeof(skin_detail::GpuBone));
   const TexelView distance_view(ctx_, distance_, VK_FORMAT_R32G32B32A32_UINT, 16, 0, padded * 16);
+  const TexelView distance_image(ctx_, distance_, VK_FORMAT_R32G32B32A32_UINT, 16, 0, padded * 16, true);
   const TexelView state_view[2] = {TexelView(ctx_, state_[0], VK_FORMAT_R32G32B32A32_UINT, 16, 0, padded * 16),
                                    TexelView(ctx_, state_[1], VK_FORMAT_R32G32B32A32_UINT, 16, 0, padded * 16)};
 
@@ -182,7 +186,7 @@ void SkinWeightsPass::Run(const SkinWeightsJob& job) {
   seq.Upload(bones_);
   if (!block_graph.empty()) seq.Upload(block_graph_);
   seq.Fill(flags_, 0);
-  seq.Fill(blocks_, 0, uint64_t{mask_offset} * 4, uint64_t{block_total} * 4);
+  seq.Fill(blocks_, 0, uint64_t{mask_offset} * 4, uint64_t{9} * block_total * 4);  // seed codes, pending bits
   seq.Fill(args_, 1, 0, chunks.size() * 16);  // y = z = 1 (x is cleared per sweep)
   seq.Barrier();
   seq.BeginTimer("skin_seed");
@@ -227,8 +231,9 @@ void SkinWeightsPass::Run(const SkinWeightsJob& job) {
         const auto& c = chunks[ci];
         const uint32_t b0 = c.first / skin_detail::kRelaxBlock;
         RelaxPush push{c.count, c.first, c.edge_base, job.reach, kSweepCounter + s, changed_out,
-                       2 * block_total + b0, 4 * static_cast<uint32_t>(ci)};
-        seq.DispatchIndirect(relax_, {views[ci].offsets, views[ci].edges, distance_, flags_, blocks_, args_}, push,
+                       2 * block_total + b0, 4 * static_cast<uint32_t>(ci), sweep == 0 ? 1u : 0u, pending_offset,
+                       std::max(1u, max_inner_sweeps)};
+        seq.DispatchIndirect(relax_, {views[ci].offsets, views[ci].edges, distance_image, flags_, blocks_, args_}, push,
                              args_, 16 * ci);
       }
       seq.EndTimer();
@@ -256,7 +261,8 @@ void SkinWeightsPass::Run(const SkinWeightsJob& job) {
     const float fade_start = 0.5f * static_cast<float>(job.reach);
     WeightsPush push{MakeQuadWalk(info, c.count, true), c.count, c.first, bone_count, conn,
                      job.graph_penalty * job.distance_unit, fade_start,
-                     1.0f / (static_cast<float>(job.reach) - fade_start)};
+                     1.0f / (static_cast<float>(job.reach) - fade_start), {}};
+    for (uint32_t b = 0; b < bone_count; ++b) push.group_bones[job.bones[b].group] |= 1u << b;
     seq.Dispatch(weights_, {views[ci].positions, bone_f, distance_view, state_[0], flags_, bone_u}, push, QuadWalkGroups(push.walk));
     seq.Barrier();
   }
