@@ -54,6 +54,8 @@ struct FingerProfile {
   std::vector<uint32_t> count;       // member vertices per bin
   std::array<float, 4> joint_s{};    // s of the found joints, proximal first (MCP/PIP/DIP, thumb CMC/MCP/IP) and tip
   std::array<bool, 3> from_profile{};  // whether each joint came from a profile extremum (else the anatomical prior)
+  double mcp_from_webs = 0;          // the webs' share in a finger MCP's position along the finger (0: the phalanx ratio alone)
+  double mcp_sd = 0.17;              // one standard deviation of the finger MCP's position, in proximal phalanx lengths
 };
 
 struct LandmarkDiagnostics {

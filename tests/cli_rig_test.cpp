@@ -69,6 +69,18 @@ TEST_F(CliRig, WritesAReportMatchingTheTruth) {
         EXPECT_GT(u.get<double>(), json["joint_uncertainty_mm"]["middle-finger-tip"].get<double>()) << name;
       }
     }
+    // These hands' fingers are apart: the index, middle and ring MCPs come mostly from their webs
+    // (the little's ring-little web counts less), and every finger MCP is surer than the phalanx
+    // ratio alone would make it (1 mm + 17 % of the proximal phalanx).
+    for (const char* finger : {"index", "middle", "ring", "pinky"}) {
+      const std::string mcp = std::string(finger) + "-finger-phalanx-proximal", pip = std::string(finger) + "-finger-phalanx-intermediate";
+      if (std::string(finger) != "pinky") {
+        EXPECT_EQ(json["joint_sources"][mcp], "webs") << mcp;
+      }
+      const auto a = json["joints"][mcp].get<std::vector<double>>(), b = json["joints"][pip].get<std::vector<double>>();
+      const double phalanx = std::hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]) * mm;
+      EXPECT_LT(json["joint_uncertainty_mm"][mcp].get<double>(), 1.0 + 0.17 * phalanx) << mcp;
+    }
   }
 }
 

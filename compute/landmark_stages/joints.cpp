@@ -349,13 +349,17 @@ void JointsJob::Run() const {
       // phalanx (~0.17 of the phalanx). The two weigh in by their variances; where fingers touch,
       // their webs are only where the contact ends (~0.15).
       double length = pp;
+      fp.mcp_from_webs = 0;
+      fp.mcp_sd = 0.17;  // the phalanx ratio's alone (below)
       if (const auto s_webs_opt = mcp_by_webs(pp)) {
         const double along = glm::dot(dir, a);
         if (along > 0.5) {
           const double s_ratio = glm::dot(pip - pp * dir - o, a), s_webs = *s_webs_opt;
           const double sd_webs = touching[f] ? std::max(0.15, kWebAboveMcpSpread[f]) : kWebAboveMcpSpread[f];
           const double var_ratio = 0.17 * 0.17, var_webs = sd_webs * sd_webs;
-          const double s_mcp = s_ratio + var_ratio / (var_ratio + var_webs) * (s_webs - s_ratio);
+          fp.mcp_from_webs = var_ratio / (var_ratio + var_webs);
+          fp.mcp_sd = std::sqrt(var_ratio * var_webs / (var_ratio + var_webs));
+          const double s_mcp = s_ratio + fp.mcp_from_webs * (s_webs - s_ratio);
           length = std::clamp((glm::dot(pip - o, a) - s_mcp) / along, 0.75 * pp_prior, 1.25 * pp_prior);
           spdlog::trace("finger {} MCP along its line: {:.2f} by the phalanx ratio, {:.2f} by the webs{}", f, s_ratio, s_webs,
                         touching[f] ? " (touching)" : "");

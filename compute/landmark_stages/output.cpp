@@ -56,7 +56,8 @@ void OutputJob::Run() const {
   // Uncertainty per joint (one standard deviation, mm), from where it came: a surface point or a
   // Finger-boundary extremum is as good as the surface and its bins; a joint from proportions
   // carries the spread of the proportions (5-15 % of the segment it was measured along, Buryanov
-  // & Kotiuk 2010 report 5-10 %), plus 1 mm for the anchor it hangs from.
+  // & Kotiuk 2010 report 5-10 %), plus 1 mm for the anchor it hangs from; a finger MCP the webs
+// placed as well, the spread of the two estimates combined (JointsJob).
   {
     auto& u = *uncertainty_mm;
     auto bone = [&](const dvec3& a, const dvec3& b) { return glm::length(a - b); };
@@ -73,7 +74,7 @@ void OutputJob::Run() const {
       } else {
         u[first + 3] = distal;
         u[first + 2] = from[1] ? 2.0 : 1.0 + 0.08 * bone(J[3], J[1]);
-        u[first + 1] = 1.0 + 0.12 * bone(J[1], J[0]);
+        u[first + 1] = 1.0 + (*fingers)[f].mcp_sd * bone(J[1], J[0]);
         u[first] = 1.0 + 0.15 * bone(J[0], wrist + 0.5 * (J[0] - wrist));
       }
     }

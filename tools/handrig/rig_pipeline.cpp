@@ -47,7 +47,8 @@ io::LandmarksReport MakeReport(const LoadedScan& scan, const RigRequest& request
   nlohmann::json device_ms = nlohmann::json::object();
   for (const auto& [name, ms] : d.device_ms) device_ms[name] = ms;
   extras["device_ms"] = device_ms;
-  // Which joints came from the Finger boundary's extrema, which from anatomical proportions.
+  // Which joints came from the Finger boundary's extrema, which from the webs (finger MCPs), which
+  // from anatomical proportions.
   nlohmann::json sources = nlohmann::json::object();
   sources["wrist"] = d.wrist_from_proportions ? "proportions" : "cross-section";
   for (int f = 0; f < kFingerCount; ++f) {
@@ -59,7 +60,7 @@ io::LandmarksReport MakeReport(const LoadedScan& scan, const RigRequest& request
       sources[std::string(kJointNames[first + 2])] = from[2] ? "finger boundary" : "proportions";
     } else {
       sources[std::string(kJointNames[first])] = "proportions";
-      sources[std::string(kJointNames[first + 1])] = "proportions";
+      sources[std::string(kJointNames[first + 1])] = d.fingers[f].mcp_from_webs >= 0.5 ? "webs" : "proportions";
       sources[std::string(kJointNames[first + 2])] = from[1] ? "finger boundary" : "proportions";
       sources[std::string(kJointNames[first + 3])] = from[2] ? "finger boundary" : "proportions";
     }
