@@ -258,16 +258,26 @@ void JointsJob::Run() const {
       // phalanx of 0.7-1.3 times this hand's (0.5-1.5 where the finger touches a neighbour and its
       // webs are only where the contact ends), so that a strong crease far out of place is not
       // taken for the PIP where the DIP alone would allow it.
-      double pip_lo = std::min(sj[2], s_dip_prior) - 1.45 * mp, pip_hi = sj[2] - 0.55 * mp;
+      double pip_lo = std::min(sj[2], s_dip_prior) - 1.45 * mp, pip_hi = std::max(sj[2], s_dip_prior) - 0.55 * mp;
+      double pip_prior = sj[2] - mp;
       if (const auto s_webs = mcp_by_webs(kProximalToMiddle[f] * mp)) {
         const double pp_prior = kProximalToMiddle[f] * mp, reach = touching[f] ? 0.5 : 0.3;
+        // Its prior too: a middle phalanx from the DIP (its spread between hands and the DIP's own
+        // error, ~3 mm) and a proximal phalanx from the webs' MCP (the webs' spread and the
+        // phalanx's, ~0.15 of it; 0.2 touching), weighed by their variances.
+        const double var_dip = 9.0, sd_webs = (touching[f] ? 0.2 : 0.15) * pp_prior, var_webs = sd_webs * sd_webs;
+        pip_prior += var_dip / (var_dip + var_webs) * (*s_webs + pp_prior - pip_prior);
         const double lo = std::max(pip_lo, *s_webs + (1.0 - reach) * pp_prior), hi = std::min(pip_hi, *s_webs + (1.0 + reach) * pp_prior);
-        if (hi - lo >= 0.3 * mp) {
-          pip_lo = lo;
-          pip_hi = hi;
-        }
+        // Where the two disagree the window keeps 0.3 middle phalanges about the middle of their
+        // overlap (or gap), so that it narrows and moves continuously as the webs move.
+        const double mid = 0.5 * (lo + hi), half = std::max(0.5 * (hi - lo), 0.15 * mp);
+        pip_lo = mid - half;
+        pip_hi = mid + half;
+        pip_prior = std::clamp(pip_prior, pip_lo, pip_hi);
       }
-      sj[1] = placed(best_cue(pip_lo, pip_hi), sj[2] - mp, &weight[1]);
+      spdlog::trace("finger {} PIP window {:.2f} .. {:.2f}, prior {:.2f} (DIP {:.2f}, middle phalanx {:.2f})", f, pip_lo, pip_hi,
+                    pip_prior, sj[2], mp);
+      sj[1] = placed(best_cue(pip_lo, pip_hi), pip_prior, &weight[1]);
       // MCP: under the palm the skin shows it poorly (the knuckle is broad, the palmar side is
       // the palm's); its distance from the PIP follows the middle phalanx by the published
       // proximal/middle phalanx ratio.
