@@ -113,10 +113,11 @@ void Buffer::InvalidateForHostReads(VkDeviceSize offset, VkDeviceSize size) cons
 StorageBuffer::StorageBuffer(Context& ctx, VkDeviceSize size, HostAccess access, bool force_staging, bool storage_texels)
     : size_(size), access_(access), storage_texels_(storage_texels) {
   // Storage texel usage only where asked: with it, every view's format must support storage.
+  const VkBufferUsageFlags storage_texel_usage =
+      storage_texels ? static_cast<VkBufferUsageFlags>(VK_BUFFER_USAGE_STORAGE_TEXEL_BUFFER_BIT) : VkBufferUsageFlags{0};
   const VkBufferUsageFlags usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT |
-                                   (storage_texels ? VK_BUFFER_USAGE_STORAGE_TEXEL_BUFFER_BIT : 0u) |
-                                   VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT |
-                                   VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT;
+                                   storage_texel_usage | VK_BUFFER_USAGE_TRANSFER_SRC_BIT |
+                                   VK_BUFFER_USAGE_TRANSFER_DST_BIT | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT;
   device_ = Buffer(ctx, size, usage, MemoryKind::Device);
   if (access != HostAccess::None && (!device_.mapped() || force_staging)) {
     const MemoryKind kind = access == HostAccess::Write ? MemoryKind::HostUpload : MemoryKind::HostReadback;
