@@ -18,6 +18,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <memory>
 #include <string>
 
@@ -149,7 +150,7 @@ struct StabilityTable {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+static int Run(int argc, char** argv) {
   int hands = 24, held_back = 8;
   size_t vertices = 200'000, iwer_vertices = 150'000;
   uint64_t seed = 1000;
@@ -186,6 +187,14 @@ int main(int argc, char** argv) {
     dump.reset(std::fopen(dump_path.c_str(), "w"));
     if (!dump) {
       std::fprintf(stderr, "bench_landmarks: cannot write %s: %s\n", dump_path.c_str(), std::strerror(errno));
+      return 1;
+    }
+  }
+  if (!save_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(save_dir, ec);
+    if (ec) {
+      std::fprintf(stderr, "bench_landmarks: cannot create %s: %s\n", save_dir.c_str(), ec.message().c_str());
       return 1;
     }
   }
@@ -253,4 +262,13 @@ int main(int argc, char** argv) {
   std::printf("\nLandmark accuracy (%s, %s mode):\n\n%s", ctx ? ctx->info().name.c_str() : "cpu",
               options.mode == LandmarkMode::Paper ? "paper" : "default", tables.c_str());
   return 0;
+}
+
+int main(int argc, char** argv) {
+  try {
+    return Run(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bench_landmarks: %s\n", e.what());
+    return 1;
+  }
 }
