@@ -219,8 +219,6 @@ LandmarkResult LandmarkFinder::Find(std::span<const float> positions, std::span<
   // Joints (they write the profiles' joint_s and from_profile).
   const auto tj = Clock::now();
   JointsOutput joints;
-  std::array<bool, 5> touching{};
-  for (int f = 0; f < 5; ++f) touching[f] = !tips.free_parts[f].empty();
   const JointsJob joints_job{.framed = framed,
                              .indices = indices,
                              .fingers = &diag.fingers,
@@ -234,7 +232,7 @@ LandmarkResult LandmarkFinder::Find(std::span<const float> positions, std::span<
                              .notes = &diag.notes,
                              .tip_points = &tips.tip_points,
                              .webs = &lines.roots,
-                             .touching = touching};
+                             .free_parts = &tips.free_parts};
   Check(joints_job.Validate(), "joints");
   joints_job.Run();
   diag.tip_vertex = joints.tips;

@@ -117,8 +117,6 @@ std::unique_ptr<Chain> BuildChain() {
                     c->bases,     c->mean_edge, &kDefault,   &c->passes,   &c->profiles, &c->tips.tip_points}
       .Run();
   c->fingers = c->profiles.fingers;
-  std::array<bool, 5> touching{};
-  for (int f = 0; f < 5; ++f) touching[f] = !c->tips.free_parts[f].empty();
   JointsJob{c->framed,
             c->indices,
             &c->fingers,
@@ -132,7 +130,7 @@ std::unique_ptr<Chain> BuildChain() {
             &c->notes,
             &c->tips.tip_points,
             &c->lines.roots,
-            touching}
+            &c->tips.free_parts}
       .Run();
   PlausibilityJob{&c->joints.joints, c->joints.wrist, c->profiles.bases, &c->fingers, &kDefault, &c->notes}.Run();
   OutputJob{c->framed,

@@ -18,6 +18,7 @@ namespace handrig::stages {
 
 namespace {
 constexpr double kWholeSectionMm = 10.0;  // distance from a scan's end to its first section not cut obliquely
+constexpr double kRatioMcpSpread = 0.17;  // sd of the MCP from the phalanx ratio alone, in proximal phalanx lengths
 }  // namespace
 
 bool JointsJob::Validate() const {
@@ -120,6 +121,7 @@ void JointsJob::Run() const {
     return c;
   };
   wrist = wrist_at(knee_z);
+  auto touching = [&](int f) { return free_parts && !(*free_parts)[f].empty(); };
   for (int f = 0; f < 5; ++f) {
     FingerProfile& fp = (*fingers)[f];
     const ProfileAxis& ax = fp.axis;
@@ -261,11 +263,11 @@ void JointsJob::Run() const {
       double pip_lo = std::min(sj[2], s_dip_prior) - 1.45 * mp, pip_hi = std::max(sj[2], s_dip_prior) - 0.55 * mp;
       double pip_prior = sj[2] - mp;
       if (const auto s_webs = mcp_by_webs(kProximalToMiddle[f] * mp)) {
-        const double pp_prior = kProximalToMiddle[f] * mp, reach = touching[f] ? 0.5 : 0.3;
+        const double pp_prior = kProximalToMiddle[f] * mp, reach = touching(f) ? 0.5 : 0.3;
         // Its prior too: a middle phalanx from the DIP (its spread between hands and the DIP's own
         // error, ~3 mm) and a proximal phalanx from the webs' MCP (the webs' spread and the
         // phalanx's, ~0.15 of it; 0.2 touching), weighed by their variances.
-        const double var_dip = 9.0, sd_webs = (touching[f] ? 0.2 : 0.15) * pp_prior, var_webs = sd_webs * sd_webs;
+        const double var_dip = 9.0, sd_webs = (touching(f) ? 0.2 : 0.15) * pp_prior, var_webs = sd_webs * sd_webs;
         pip_prior += var_dip / (var_dip + var_webs) * (*s_webs + pp_prior - pip_prior);
         const double lo = std::max(pip_lo, *s_webs + (1.0 - reach) * pp_prior), hi = std::min(pip_hi, *s_webs + (1.0 + reach) * pp_prior);
         // Where the two disagree the window keeps 0.3 middle phalanges about the middle of their
@@ -356,23 +358,23 @@ void JointsJob::Run() const {
       // The webs say where the MCP lies independently of the PIP and DIP: each lies a share of the
       // proximal phalanx distal of it (kWebAboveMcp, spread kWebAboveMcpSpread, 0.09-0.18),
       // while the ratio above carries the spread of the phalanx ratio and any error of the middle
-      // phalanx (~0.17 of the phalanx). The two weigh in by their variances; where fingers touch,
+      // phalanx (kRatioMcpSpread of the phalanx). The two weigh in by their variances; where fingers touch,
       // their webs are only where the contact ends (~0.15).
       double length = pp;
       fp.mcp_from_webs = 0;
-      fp.mcp_sd = 0.17;  // the phalanx ratio's alone (below)
+      fp.mcp_sd = kRatioMcpSpread;
       if (const auto s_webs_opt = mcp_by_webs(pp)) {
         const double along = glm::dot(dir, a);
         if (along > 0.5) {
           const double s_ratio = glm::dot(pip - pp * dir - o, a), s_webs = *s_webs_opt;
-          const double sd_webs = touching[f] ? std::max(0.15, kWebAboveMcpSpread[f]) : kWebAboveMcpSpread[f];
-          const double var_ratio = 0.17 * 0.17, var_webs = sd_webs * sd_webs;
+          const double sd_webs = touching(f) ? std::max(0.15, kWebAboveMcpSpread[f]) : kWebAboveMcpSpread[f];
+          const double var_ratio = kRatioMcpSpread * kRatioMcpSpread, var_webs = sd_webs * sd_webs;
           fp.mcp_from_webs = var_ratio / (var_ratio + var_webs);
           fp.mcp_sd = std::sqrt(var_ratio * var_webs / (var_ratio + var_webs));
           const double s_mcp = s_ratio + fp.mcp_from_webs * (s_webs - s_ratio);
           length = std::clamp((glm::dot(pip - o, a) - s_mcp) / along, 0.75 * pp_prior, 1.25 * pp_prior);
           spdlog::trace("finger {} MCP along its line: {:.2f} by the phalanx ratio, {:.2f} by the webs{}", f, s_ratio, s_webs,
-                        touching[f] ? " (touching)" : "");
+                        touching(f) ? " (touching)" : "");
         }
       }
       joints[f][0] = pip - length * dir;

@@ -39,7 +39,8 @@ struct JointsJob {
   const std::array<dvec3, 5>* tip_points = nullptr;  // optional: the tips as points (TipsAndWebsJob), else the tip vertices'
   const std::array<std::array<uint32_t, 2>, 5>* webs = nullptr;  // optional: the roots (FingerLinesJob), radial side first;
                                                                  // the webs among them place the finger MCPs along the finger
-  std::array<bool, 5> touching{};                 // per finger: it touches a neighbour, so its webs are where the contact ends
+  const std::array<std::vector<uint32_t>, 5>* free_parts = nullptr;  // optional (TipsAndWebsJob): a finger with a free part touches
+                                                                      // a neighbour, so its webs are only where the contact ends
 
   bool Validate() const;
   void Run() const;
