@@ -8,6 +8,11 @@
 
 namespace handrig::stages {
 
+namespace {
+const double kMaxDistalAxisTurnCos = std::cos(45.0 * kPi / 180.0);
+constexpr double kMinDistalElongation = 1.25;  // largest / second standard deviation of a part with an axis
+}  // namespace
+
 dvec3 DistalAxis(std::span<const float> framed, const std::array<dvec3, 5>& tips, int f, const dvec3& towards,
                  double radius, dvec3* centre, std::span<const uint32_t> only) {
   auto P = [&](uint32_t v) { return Framed(framed, v); };
@@ -27,7 +32,8 @@ dvec3 DistalAxis(std::span<const float> framed, const std::array<dvec3, 5>& tips
       if (nearest) near.push_back(v);
     }
   }
-  dvec3 axis = glm::normalize(tips[f] - towards), through = tips[f];
+  const dvec3 start = glm::normalize(tips[f] - towards);
+  dvec3 axis = start, through = tips[f];
   *centre = tips[f];
   for (int iteration = 0; iteration < 4; ++iteration) {
     double s[10] = {};
@@ -42,6 +48,10 @@ dvec3 DistalAxis(std::span<const float> framed, const std::array<dvec3, 5>& tips
     const PrincipalAxes pa = PrincipalAxesOf(MomentsFromSums(s));
     dvec3 next = pa.axes[0];
     if (glm::dot(tips[f] - pa.mean, next) < 0) next = -next;
+    // A short free part (a finger touching its neighbour up to near its tip) is about as wide as
+    // it is long: its principal axis is then ill-defined and may lie across the finger. A refit
+    // that turns far from the line towards the web on such a part is not the finger's.
+    if (glm::dot(next, start) < kMaxDistalAxisTurnCos && pa.sigma[0] < kMinDistalElongation * pa.sigma[1]) break;
     axis = next;
     through = pa.mean;
     *centre = pa.mean;

@@ -9,6 +9,8 @@
 #include <spdlog/spdlog.h>
 
 #include "compute/envelope_dips.h"
+#include "compute/frame.h"
+#include "compute/moments.h"
 #include "compute/huge_allocator.h"
 #include "compute/landmark_stages/contact_web.h"
 #include "compute/landmark_stages/soft_peak.h"
@@ -16,6 +18,31 @@
 #include "compute/peaks.h"
 
 namespace handrig::stages {
+
+namespace {
+
+// The radius of finger k's distal part: the vertices within 15 mm of its tip nearer to it than to
+// any other tip, as the root of their two smaller variances (a tube of radius r gives r^2/2 each).
+// 0 where too few vertices. A thumb is about a third wider than a little finger in any pose.
+double DistalRadius(std::span<const float> framed, const std::array<dvec3, 5>& tips, int k) {
+  constexpr double kRadiusMm = 15.0;
+  const auto near = VerticesNear(framed, std::span<const dvec3>(&tips[k], 1), kRadiusMm);
+  double s[10] = {};
+  for (uint32_t v : near[0]) {
+    const dvec3 q = Framed(framed, v);
+    const double d = glm::length(q - tips[k]);
+    bool nearest = true;
+    for (int g = 0; g < 5 && nearest; ++g) nearest = g == k || glm::length(q - tips[g]) >= d;
+    if (!nearest) continue;
+    s[0] += 1; s[1] += q.x; s[2] += q.y; s[3] += q.z;
+    s[4] += q.x * q.x; s[5] += q.x * q.y; s[6] += q.x * q.z; s[7] += q.y * q.y; s[8] += q.y * q.z; s[9] += q.z * q.z;
+  }
+  if (s[0] < 20) return 0;
+  const PrincipalAxes pa = PrincipalAxesOf(MomentsFromSums(s));
+  return std::sqrt(pa.sigma[1] * pa.sigma[1] + pa.sigma[2] * pa.sigma[2]);
+}
+
+}  // namespace
 
 bool TipsAndWebsJob::Validate() const {
   const size_t n = framed.size() / 3;
@@ -269,13 +296,25 @@ void TipsAndWebsJob::Run() const {
     if (tips_found) note("a finger web was taken from the Hand boundary: the surface did not separate those fingers");
   }
 
-  // Which end is the thumb: the wider gap to its neighbour and the deeper (lower) web.
+  // Which end is the thumb: the wider gap to its neighbour, the deeper (lower) web, the wider
+  // distal part and the lower tip. The thumb's tip reaches about the index PIP, the little
+  // finger's the middle DIP, and the thumb is the wider, whether it is spread or laid along the
+  // palm (then its gap and web say little).
   auto key_of = [&](uint32_t v) { return Key(P(v)); };
   const double gap0 = std::abs(key_of(tip_v[1]) - key_of(tip_v[0]));
   const double gap4 = std::abs(key_of(tip_v[4]) - key_of(tip_v[3]));
   const double web0 = glm::length(P(root_v[0]) - origin), web3 = glm::length(P(root_v[3]) - origin);
   const double gap_scale = std::max(1e-9, 0.5 * (gap0 + gap4));
-  const double score0 = (gap0 - gap4) / gap_scale + (web3 - web0) / (0.1 * typical);
+  const double tip0 = glm::length(P(tip_v[0]) - origin), tip4 = glm::length(P(tip_v[4]) - origin);
+  std::array<dvec3, 5> tip_at;
+  for (int k = 0; k < 5; ++k) tip_at[k] = P(tip_v[k]);
+  const double width0 = DistalRadius(framed, tip_at, 0), width4 = DistalRadius(framed, tip_at, 4);
+  const double width_term = width0 > 0 && width4 > 0 ? std::log(width0 / width4) / 0.1 : 0.0;
+  // Half weight for the tips: a curled little finger's knuckle lies lower than its tip would.
+  const double score0 = (gap0 - gap4) / gap_scale + (web3 - web0) / (0.1 * typical) + width_term +
+                        0.5 * (tip4 - tip0) / (0.1 * typical);
+  spdlog::debug("thumb side: tip gaps {:.3f} {:.3f}, webs {:.1f} {:.1f}, tips {:.1f} {:.1f} mm from the origin, radii {:.1f} {:.1f}: score {:.2f}",
+                gap0, gap4, web0, web3, tip0, tip4, width0, width4, score0);
   const bool thumb_first = score0 >= 0;
   if (std::abs(score0) < 0.3) note("the thumb was told from the little finger by a small margin");
 
