@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <string>
 #include <cstdint>
 #include <optional>
 #include <string_view>
@@ -41,6 +42,11 @@ inline constexpr std::array<std::string_view, kJointCount> kJointNames = {
 // Finger names used in reports ("fingers" object) and measurements.
 inline constexpr std::array<std::string_view, kFingerCount> kFingerNames = {"thumb", "index", "middle", "ring",
                                                                             "little"};
+
+// The finger as a message names it: "the thumb", "the index finger".
+inline std::string FingerPhrase(int f) {
+  return "the " + std::string(kFingerNames[f]) + (f == 0 ? "" : " finger");
+}
 
 // Parent of each joint in the nested hierarchy (wrist is the root: -1).
 inline constexpr std::array<int8_t, kJointCount> kJointParents = {

@@ -164,22 +164,23 @@ TEST_F(VulkanTest, PaperModeFindsTheFingertipsOfASpreadHandWithoutForearm) {
   }
 }
 
-// The paper's x-envelope cannot separate the webs behind a long forearm: paper mode reports what
-// its steps found and names the step that went wrong, rather than refusing a hand it read.
-TEST_F(VulkanTest, PaperModeNamesTheStepWhenAForearmHidesTheWebs) {
+// The paper's Hand boundary is of a scan that held only the hand: behind a long forearm the cut's
+// far end lies as far from the origin as the fingertips and would fill the gaps between them.
+// Paper mode takes the boundary of what lies distal of its origin, so it reads such a hand: the
+// tips are the boundary's maxima, with no step noted as having gone wrong.
+TEST_F(VulkanTest, PaperModeReadsAHandBehindALongForearm) {
   synth::HandParams p = bench::VariedHand(2, 50'000, 3);  // 82 mm of forearm
   const auto g = synth::GenerateHand(p);
   LandmarkOptions options;
   options.mode = LandmarkMode::Paper;
   LandmarkFinder finder(&ctx());
   const auto r = finder.Find(g.mesh.positions, g.mesh.indices, options);
-  bool named = false;
-  for (const std::string& n : r.diagnostics.notes) named = named || n.find("paper step") != std::string::npos;
-  EXPECT_TRUE(named) << "no note names the paper's step that failed";
+  for (const std::string& n : r.diagnostics.notes) EXPECT_EQ(n.find("paper step"), std::string::npos) << n;
+  const double mm = MillimetresPerUnit(g.truth->units);
   for (int f = 0; f < kFingerCount; ++f) {
-    // The tips are the Hand boundary's maxima all the same.
-    EXPECT_LT(glm::length(r.landmarks.fingers[f].tip - g.truth->fingers[f].tip) * MillimetresPerUnit(g.truth->units), 8.0)
-        << kFingerNames[f];
+    // The paper's tip is the vertex farthest from the origin: on the thumb, which points away
+    // from that direction, a few millimetres beside the tip (5.0 mm here; the fingers 1.5-2.8).
+    EXPECT_LT(glm::length(r.landmarks.fingers[f].tip - g.truth->fingers[f].tip) * mm, f == 0 ? 6.0 : 3.5) << kFingerNames[f];
   }
 }
 

@@ -189,10 +189,11 @@ TEST_F(LandmarkStages, WristKneeLiesNearTheTruthsWrist) {
   EXPECT_EQ(glm::length(out.origin - out.wrist), 0.0);  // and puts the origin at the wrist
   EXPECT_GT(out.fit.tip_z, out.fit.knee_z + 120.0);
   EXPECT_NEAR(out.hand_scale, (out.fit.tip_z - out.fit.knee_z) / 185.0, 1e-12);
-  // The paper strategy keeps the forearm and puts its origin 4 cm from the centroid.
+  // The paper strategy keeps the forearm in the centroid, puts its origin 4 cm from it, and takes
+  // the Hand boundary of what lies distal of that origin.
   WristOutput paper;
   WristJob{c.positions, c.frame.to_frame, FrameChoice::Auto, &kPaperStrategy, &c.passes, &paper}.Run();
-  EXPECT_EQ(paper.wrist_z, -1e30);
+  EXPECT_EQ(paper.wrist_z, paper.origin.z);
   EXPECT_NEAR(glm::length(paper.origin - (paper.centroid - dvec3(0, 0, 40))), 0.0, 1e-12);
 }
 
@@ -372,7 +373,7 @@ TEST_F(LandmarkStages, PlausibilityRefusesATipAtTheWristAndNotesAPaperModeStep) 
     bad.Run();
     FAIL() << "a ring tip at the wrist's level was accepted";
   } catch (const HandError& e) {
-    EXPECT_NE(std::string(e.what()).find("ring tip lies at the wrist's level"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("the ring finger's tip lies at the wrist's level"), std::string::npos) << e.what();
   }
   // A finger too long for the hand: refused by default, a note naming the step in paper mode.
   std::array<dvec3, 5> bases = c.profiles.bases;

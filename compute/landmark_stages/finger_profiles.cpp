@@ -65,7 +65,10 @@ void FingerProfilesJob::Run() const {
   for (int f = 0; f < 5; ++f) {
     const dvec3 a = tip_at[f] - result.bases[f];
     length[f] = glm::length(a);
-    if (length[f] < 5.0) throw HandError(std::string("the ") + std::string(kFingerNames[f]) + " is implausibly short");
+    if (length[f] < 5.0) {
+      throw HandError("the landmarks are not a hand's: " + FingerPhrase(f) + "'s line (tip to the middle of its roots) is " +
+                      std::to_string(int(std::lround(length[f]))) + " mm long");
+    }
     axes[f] = make_axis(f, result.bases[f], a / length[f]);
   }
   double longest = 0;

@@ -95,7 +95,7 @@ void MoveMcpsInside(std::span<const float> framed, std::span<const uint32_t> ind
     const double lo = c[best], hi = c[best + 1], margin = 0.3 * (hi - lo);
     const double y = f == 0 ? std::clamp(q.y, lo + margin, hi - margin) : lo + 0.55 * (hi - lo);
     if (best_d > 0) {
-      if (notes) notes->push_back(std::string("the ") + std::string(kFingerNames[f]) + " MCP continued from the finger's line lay outside the surface and was moved in");
+      if (notes) notes->push_back(FingerPhrase(f) + "'s MCP continued from the finger's line lay outside the surface and was moved in");
     }
     q.y = y;
   }

@@ -4,6 +4,10 @@
 
 namespace handrig::stages {
 
+namespace {
+constexpr double kMinBoneMm = 1.0;  // the rig's shortest bone (compute/rig/skeleton.cpp)
+}  // namespace
+
 bool PlausibilityJob::Validate() const { return joints && fingers && strategy; }
 
 void PlausibilityJob::Run() const {
@@ -19,17 +23,20 @@ void PlausibilityJob::Run() const {
     throw HandError(std::string("the landmarks are not a hand's: ") + buf + advice);
   }
   for (int f = 0; f < 5; ++f) {
-    const std::string name(kFingerNames[f]);
+    const std::string name = FingerPhrase(f);
     // Fingertips lie beyond the palm, away from the wrist.
     if (J[f][3].z < wrist.z + 0.25 * hand_length) {
-      throw HandError("the landmarks are not a hand's: the " + name + " tip lies at the wrist's level" + advice);
+      throw HandError("the landmarks are not a hand's: " + name + "'s tip lies at the wrist's level" + advice);
     }
     // The paper's method as written has steps that can go wrong on a hand it otherwise reads (a
     // web hidden behind the palm's side in the (x, Hand norm) plot gives a root far down): paper
     // mode reports what it found with a note naming the step; the default mode refuses.
-    const double line = glm::length(J[f][3] - bases[f]);
+    // The thumb's line starts level with its web, which on a thumb laid along the index lies near
+    // its tip: its length is the chain's, tip to CMC (a finger's line is its free part, which a
+    // curled finger lacks).
+    const double line = glm::length(J[f][3] - (f == 0 ? J[0][0] : bases[f]));
     if (line < 0.1 * hand_length || line > 0.75 * hand_length) {
-      const std::string what = "the " + name + " finger is " + std::to_string(int(line)) + " mm long in a hand of " +
+      const std::string what = name + " is " + std::to_string(int(line)) + " mm long in a hand of " +
                                std::to_string(int(hand_length)) + " mm";
       if (!strategy->refuse_implausible) {
         note("paper step 1.4 (finger roots): " + what +
@@ -41,9 +48,24 @@ void PlausibilityJob::Run() const {
     const auto& js = (*fingers)[f].joint_s;
     if (!(js[0] < js[1] && js[1] < js[2] && js[2] < js[3])) {
       if (!strategy->refuse_implausible) {
-        note("paper step 2.4 (finger joints): the " + name + " finger's joints are out of order along its line");
+        note("paper step 2.4 (finger joints): " + name + "'s joints are out of order along its line");
       } else {
-        throw HandError("the landmarks are not a hand's: the " + name + " finger's joints are out of order" + advice);
+        throw HandError("the landmarks are not a hand's: " + name + "'s joints are out of order" + advice);
+      }
+    }
+    // A bone needs a length to carry a frame: joints that coincide (the paper's Finger boundary
+    // with fewer extrema than joints) leave the rig nothing to place.
+    static constexpr const char* kThumbJoints[] = {"CMC", "MCP", "IP", "tip"};
+    static constexpr const char* kFingerJoints[] = {"MCP", "PIP", "DIP", "tip"};
+    const char* const* joint_names = f == 0 ? kThumbJoints : kFingerJoints;
+    for (int k = 0; k < 3; ++k) {
+      const double gap = glm::length(J[f][k + 1] - J[f][k]);
+      if (!(gap >= kMinBoneMm)) {
+        char buf[64];
+        std::snprintf(buf, sizeof(buf), "%.2f mm", gap);
+        throw HandError(std::string(strategy->refuse_implausible ? "the landmarks are not a hand's: " : "paper step 2.4 (finger joints): ") +
+                        name + "'s " + joint_names[k] + " and " + joint_names[k + 1] + " lie " + buf +
+                        " apart (a bone needs 1 mm)" + advice);
       }
     }
   }

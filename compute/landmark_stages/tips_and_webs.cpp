@@ -84,7 +84,7 @@ void TipsAndWebsJob::Run() const {
   std::vector<uint8_t> smooth_ok;
   const std::vector<float> smooth = SmoothMissing(env, ok, static_cast<float>(std::max(1.0, sigma_key / bin_width)), false, &smooth_ok);
   auto boundary_fingers = [&](std::vector<Peak>* out) {
-    const double min_prominence = std::max(4.0, 0.05 * typical);
+    const double min_prominence = std::max(4.0, 0.03 * typical);
     // Default mode: fingers point away from the wrist, within 110 degrees of +z as seen from the
     // origin; behind that lie the palm's sides and the wrist section, whose cut edge makes a peak.
     const double max_angle = 110.0 * kPi / 180.0;

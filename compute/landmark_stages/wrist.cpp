@@ -122,6 +122,10 @@ void WristJob::Run() const {
   // radiates outwards and every web is a saddle of the Hand norm.
   out.wrist = WristCentre({}, out.fit.axial, knee_z);
   out.origin = strategy->origin_at_wrist ? out.wrist : out.centroid - dvec3(0, 0, 40.0);
+  // The paper's Hand boundary is of the whole scan, which held only the hand: the end of a longer
+  // forearm lies as far from the origin as the fingertips, on the other side, and its cut would
+  // join the upper boundary between the fingers. Only what lies distal of the origin counts.
+  if (!strategy->remove_forearm) out.wrist_z = out.origin.z;
   spdlog::debug("align: wrist knee z {:.1f}, tip z {:.1f}, breadth {:.1f}, centroid ({:.1f} {:.1f} {:.1f}), scale {:.2f}",
                 knee_z, tip_z, breadth, out.centroid.x, out.centroid.y, out.centroid.z, out.hand_scale);
 }
