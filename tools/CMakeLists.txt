@@ -3,15 +3,16 @@ add_subdirectory(synth)
 add_subdirectory(figures)
 add_subdirectory(testhands)
 
+add_subdirectory(app)
+
+# The handrig command: option parsing over handrig_app (tools/app).
 add_executable(handrig
   handrig/main.cpp
   handrig/cmd_devices.cpp
   handrig/cmd_generate.cpp
   handrig/cmd_rig.cpp
-  handrig/device.cpp
-  handrig/peak_memory.cpp
-  handrig/rig_pipeline.cpp)
-target_link_libraries(handrig PRIVATE handrig_engine CLI11::CLI11 spdlog::spdlog)
+  handrig/device.cpp)
+target_link_libraries(handrig PRIVATE handrig_app handrig_engine CLI11::CLI11 spdlog::spdlog)
 target_link_libraries(handrig PRIVATE handrig_synth handrig_io_report handrig_io_mesh handrig_compute)
 add_subdirectory(sim)
 target_sources(handrig PRIVATE handrig/cmd_sim.cpp handrig/cmd_can_decode.cpp handrig/cmd_can_capacity.cpp)
@@ -20,11 +21,9 @@ target_sources(handrig PRIVATE handrig/cmd_inspect.cpp handrig/cmd_convert.cpp)
 target_link_libraries(handrig PRIVATE handrig_io_gltf handrig_io_bvh nlohmann_json::nlohmann_json)
 # rig -o (the rigged model) and --figures.
 target_link_libraries(handrig PRIVATE handrig_rig handrig_figures)
-# batch: folders of scans through a load / device / encode pipeline; SHA-256 of inputs for resuming.
-find_package(OpenSSL REQUIRED)
-target_sources(handrig PRIVATE handrig/cmd_batch.cpp handrig/batch_inputs.cpp)
-target_link_libraries(handrig PRIVATE OpenSSL::Crypto)
-target_sources(handrig PRIVATE handrig/cmd_play.cpp handrig/play_source.cpp)
+# batch: folders of scans through a load / device / encode pipeline.
+target_sources(handrig PRIVATE handrig/cmd_batch.cpp)
+target_sources(handrig PRIVATE handrig/cmd_play.cpp)
 target_link_libraries(handrig PRIVATE handrig_play handrig_figures PkgConfig::CAIRO)
 # serve: models, the browser viewer (embedded at build time: tools/viewer/README.md) and the live pose over HTTP.
 add_subdirectory(viewer)
@@ -83,6 +82,6 @@ if(HANDRIG_BUILD_BENCHMARKS)
   add_executable(bench_draco bench/bench_draco.cpp)
   target_link_libraries(bench_draco PRIVATE handrig_io_gltf handrig_rig handrig_synth ${HANDRIG_DRACO_TARGET} Eigen3::Eigen)
   # A model written in 1-8 parts (the writer itself), serial and parallel: time, memory, bytes.
-  add_executable(bench_draco_parts bench/bench_draco_parts.cpp handrig/peak_memory.cpp)
-  target_link_libraries(bench_draco_parts PRIVATE handrig_io_gltf CLI11::CLI11)
+  add_executable(bench_draco_parts bench/bench_draco_parts.cpp)
+  target_link_libraries(bench_draco_parts PRIVATE handrig_app handrig_io_gltf CLI11::CLI11)
 endif()

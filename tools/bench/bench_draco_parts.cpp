@@ -14,7 +14,7 @@
 #include <CLI/CLI.hpp>
 
 #include "io/gltf/hand_model_glb.h"
-#include "tools/handrig/peak_memory.h"
+#include "tools/app/peak_memory.h"
 
 using namespace handrig;
 using Clock = std::chrono::steady_clock;
@@ -48,11 +48,11 @@ int main(int argc, char** argv) {
         double best = 1e30, peak = 0;
         std::vector<uint8_t> glb;
         for (int r = 0; r < repeat; ++r) {
-          cli::TakePeakRssMb();
+          app::TakePeakRssMb();
           const auto t0 = Clock::now();
           glb = io::EncodeHandModelGlb(model, options);
           best = std::min(best, std::chrono::duration<double>(Clock::now() - t0).count());
-          peak = std::max(peak, cli::TakePeakRssMb());
+          peak = std::max(peak, app::TakePeakRssMb());
         }
         const size_t decoded = io::DecodeHandModelGlb(glb, path).mesh.vertex_count();
         if (parts == 1) one = glb.size();

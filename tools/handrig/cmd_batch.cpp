@@ -29,13 +29,15 @@
 
 #include "io/report/report.h"
 #include "io/text/utf8.h"
-#include "tools/handrig/batch_inputs.h"
+#include "tools/app/batch_inputs.h"
 #include "tools/handrig/commands.h"
 #include "tools/handrig/device.h"
-#include "tools/handrig/rig_pipeline.h"
+#include "tools/app/rig_pipeline.h"
 #include "util/atomic_file.h"
 
 namespace handrig::cli {
+
+using namespace handrig::app;  // the application library this command drives
 
 namespace {
 

@@ -23,9 +23,11 @@
 #include "tools/figures/png_file.h"
 #include "tools/handrig/commands.h"
 #include "tools/handrig/device.h"
-#include "tools/handrig/play_source.h"
+#include "tools/app/play_source.h"
 
 namespace handrig::cli {
+
+using namespace handrig::app;  // the application library this command drives
 namespace {
 
 volatile std::sig_atomic_t g_play_stop = 0;

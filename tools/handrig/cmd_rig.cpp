@@ -10,11 +10,13 @@
 
 #include "compute/landmark_finder.h"
 #include "io/text/utf8.h"
-#include "tools/handrig/rig_pipeline.h"
+#include "tools/app/rig_pipeline.h"
 #include "tools/handrig/commands.h"
 #include "tools/handrig/device.h"
 
 namespace handrig::cli {
+
+using namespace handrig::app;  // the application library this command drives
 
 namespace {
 

@@ -19,7 +19,7 @@
 #include "io/can/transport.h"
 #include "io/gltf/hand_model_glb.h"
 #include "tools/handrig/commands.h"
-#include "tools/handrig/play_source.h"
+#include "tools/app/play_source.h"
 #include "tools/serve/http_server.h"
 #include "tools/serve/model_index.h"
 #include "tools/serve/pose_hub.h"
@@ -28,6 +28,9 @@
 #endif
 
 namespace handrig::cli {
+
+using namespace handrig::app;  // the application library this command drives
+
 namespace {
 
 struct ServeArgs {

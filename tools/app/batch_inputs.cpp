@@ -1,4 +1,4 @@
-#include "tools/handrig/batch_inputs.h"
+#include "tools/app/batch_inputs.h"
 
 #include <openssl/evp.h>
 #include <spdlog/spdlog.h>
@@ -12,7 +12,7 @@
 
 #include "io/text/utf8.h"
 
-namespace handrig::cli {
+namespace handrig::app {
 
 namespace fs = std::filesystem;
 
@@ -149,4 +149,4 @@ size_t RemoveStaleTemporaries(const fs::path& dir) {
   return removed;
 }
 
-}  // namespace handrig::cli
+}  // namespace handrig::app

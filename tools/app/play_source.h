@@ -1,7 +1,7 @@
-// Where `handrig play` gets its samples: a CAN source (log replayed in real time, cannelloni
-// UDP, SocketCAN), assembled into whole-hand samples (every layout sensor of one SYNC), newest
-// wins: a sample that is complete before the previous one was taken replaces it and counts as
-// skipped, so no queue of stale poses ever builds up.
+// Where `handrig play` and `serve --source` get their samples: a CAN source (log replayed in
+// real time, cannelloni UDP, SocketCAN), assembled into whole-hand samples (every layout sensor
+// of one SYNC), newest wins: a sample that is complete before the previous one was taken
+// replaces it and counts as skipped, so no queue of stale poses ever builds up.
 #pragma once
 
 #include <cstdint>
@@ -13,7 +13,7 @@
 #include "io/can/sample_assembler.h"
 #include "io/can/transport.h"
 
-namespace handrig::cli {
+namespace handrig::app {
 
 struct HandSample {
   uint64_t sequence = 0;   // unwrapped SYNC counter
@@ -75,4 +75,4 @@ class PlaySource {
   PlaySourceStats stats_;
 };
 
-}  // namespace handrig::cli
+}  // namespace handrig::app

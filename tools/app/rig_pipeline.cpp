@@ -1,4 +1,4 @@
-#include "tools/handrig/rig_pipeline.h"
+#include "tools/app/rig_pipeline.h"
 
 #include <spdlog/spdlog.h>
 
@@ -18,10 +18,10 @@
 #include "io/report/report.h"
 #include "io/text/utf8.h"
 #include "tools/figures/figures.h"
-#include "tools/handrig/peak_memory.h"
+#include "tools/app/peak_memory.h"
 #include "util/atomic_file.h"
 
-namespace handrig::cli {
+namespace handrig::app {
 
 namespace {
 double Ms(std::chrono::steady_clock::time_point t0) {
@@ -226,4 +226,4 @@ RigResult RigLoadedScan(const LoadedScan& scan, const RigRequest& request, engin
   return FinishScan(scan, request, AnalyseScan(scan, request, ctx, finder));
 }
 
-}  // namespace handrig::cli
+}  // namespace handrig::app

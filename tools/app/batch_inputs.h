@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-namespace handrig::cli {
+namespace handrig::app {
 
 // Bad batch arguments or inputs (no scans, two scans with one output name, an unreadable
 // manifest): a clear message, exit 1.
@@ -41,4 +41,4 @@ std::string Sha256OfFile(const std::filesystem::path& path);
 // ".<name>.XXXXXX.tmp", and earlier versions' ".<name>.tmp-<pid>"); returns how many.
 size_t RemoveStaleTemporaries(const std::filesystem::path& dir);
 
-}  // namespace handrig::cli
+}  // namespace handrig::app

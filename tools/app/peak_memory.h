@@ -1,7 +1,7 @@
 // Peak resident memory per stage, for the report's "peak_rss_mb" (issue 17: memory per stage).
 #pragma once
 
-namespace handrig::cli {
+namespace handrig::app {
 
 // The process's peak resident set since the previous call (since start on the first), in MB,
 // from /proc/self/status VmHWM; the mark is then reset (/proc/self/clear_refs "5") so the next
@@ -9,4 +9,4 @@ namespace handrig::cli {
 // pipelined batch, stages of different scans overlap.
 double TakePeakRssMb();
 
-}  // namespace handrig::cli
+}  // namespace handrig::app

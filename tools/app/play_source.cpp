@@ -1,5 +1,5 @@
 // PlaySource: frames -> sensor samples -> whole-hand samples, newest wins.
-#include "tools/handrig/play_source.h"
+#include "tools/app/play_source.h"
 
 #include <algorithm>
 #include <chrono>
@@ -7,7 +7,7 @@
 
 #include "io/can/bus_capacity.h"
 
-namespace handrig::cli {
+namespace handrig::app {
 
 namespace {
 // SocketCAN: room for half a second of the fully loaded bus, so that a stall's frames wait in the
@@ -126,4 +126,4 @@ HandSample PlaySource::Take() {
   return ready_;
 }
 
-}  // namespace handrig::cli
+}  // namespace handrig::app

@@ -16,7 +16,7 @@
 #include "io/mesh/mesh.h"
 #include "io/mesh/mesh_io.h"
 
-namespace handrig::cli {
+namespace handrig::app {
 
 // What to do with one scan.
 struct RigRequest {
@@ -72,4 +72,4 @@ RigResult FinishScan(const LoadedScan& scan, const RigRequest& request, RigWork 
 RigResult RigLoadedScan(const LoadedScan& scan, const RigRequest& request, engine::Context* ctx,
                         LandmarkFinder& finder);
 
-}  // namespace handrig::cli
+}  // namespace handrig::app

@@ -1,10 +1,10 @@
-#include "tools/handrig/peak_memory.h"
+#include "tools/app/peak_memory.h"
 
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 
-namespace handrig::cli {
+namespace handrig::app {
 
 double TakePeakRssMb() {
   double kb = 0;
@@ -25,4 +25,4 @@ double TakePeakRssMb() {
   return kb / 1024.0;
 }
 
-}  // namespace handrig::cli
+}  // namespace handrig::app

@@ -1,0 +1,13 @@
+# The application: what the handrig subcommands do, as one library that the CLI (tools/handrig),
+# the tests and the benchmarks link. One scan through the rig (rig_pipeline), folders of scans
+# (batch_inputs), the live session shared by play and serve (play_source, play_session).
+find_package(OpenSSL REQUIRED)
+add_library(handrig_app STATIC
+  rig_pipeline.cpp
+  peak_memory.cpp
+  batch_inputs.cpp
+  play_source.cpp)
+target_include_directories(handrig_app PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(handrig_app
+  PUBLIC handrig_engine handrig_compute handrig_rig handrig_play handrig_io_mesh handrig_io_gltf handrig_io_can
+  PRIVATE handrig_io_report handrig_figures handrig_util OpenSSL::Crypto spdlog::spdlog nlohmann_json::nlohmann_json)
