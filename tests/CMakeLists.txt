@@ -102,6 +102,8 @@ handrig_test(landmark_finder_test SOURCES landmark_finder_test.cpp LIBS handrig_
 handrig_test(hand_boundary_test SOURCES hand_boundary_test.cpp LIBS handrig_compute handrig_alpha_shape handrig_synth)
 handrig_test(cli_rig_test SOURCES cli_rig_test.cpp LIBS handrig_io_report handrig_io_gltf nlohmann_json::nlohmann_json)
 handrig_test(cli_batch_test SOURCES cli_batch_test.cpp LIBS handrig_io_report handrig_io_gltf nlohmann_json::nlohmann_json)
+# The application library itself (tools/app), not through the CLI.
+handrig_test(app_landmark_options_test SOURCES app_landmark_options_test.cpp LIBS handrig_app)
 
 # glTF 2.0 + KHR_draco_mesh_compression hand models (io/gltf).
 handrig_test(gltf_writer_test SOURCES gltf_writer_test.cpp LIBS handrig_io_gltf nlohmann_json::nlohmann_json)

@@ -136,6 +136,40 @@ TEST_F(CliBatch, CompressionNoneWritesPlainModelsAndCountsAsASetting) {
   EXPECT_EQ(Handrig("batch " + in.string() + " -o " + out.string() + " --keypoints 22").code, 2);
 }
 
+// --frame and --hand reach the landmarks as rig's do (one mapping for both) and are settings:
+// changing one redoes the scan, the default ones leave earlier outputs current.
+TEST_F(CliBatch, FrameAndHandPassThroughAsInRig) {
+  const fs::path hand_in = dir_ / "hand-option", hand_out = dir_ / "hand-option-out";
+  fs::create_directories(hand_in);
+  fs::copy_file(dir_ / "good" / "s1.ply", hand_in / "right.ply");  // a right hand, detected as one
+  CommandRun r = Handrig("batch " + hand_in.string() + " -o " + hand_out.string() + " --no-figures");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(ReadJson(hand_out / "right.json")["hand"], "right");
+  EXPECT_FALSE(ReadJson(hand_out / "right.json")["batch_settings"].contains("hand"));
+  r = Handrig("batch " + hand_in.string() + " -o " + hand_out.string() + " --no-figures --hand left");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(Statuses(ReadJson(hand_out / "summary.json")).at("right"), "done") << "a new --hand redoes the scan";
+  const json right = ReadJson(hand_out / "right.json");
+  EXPECT_EQ(right["hand"], "left") << "--hand left is given, not detected";
+  EXPECT_EQ(right["batch_settings"]["hand"], "left");
+  r = Handrig("batch " + hand_in.string() + " -o " + hand_out.string() + " --no-figures --hand left");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(Statuses(ReadJson(hand_out / "summary.json")).at("right"), "skipped");
+
+  const fs::path frame_in = dir_ / "frame-option", frame_out = dir_ / "frame-option-out";
+  fs::create_directories(frame_in);
+  fs::copy_file(dir_ / "good" / "left" / "s4.ply", frame_in / "paper.ply");  // generated in the paper's frame
+  r = Handrig("batch " + frame_in.string() + " -o " + frame_out.string() + " --no-figures --frame paper");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const json paper = ReadJson(frame_out / "paper.json");
+  EXPECT_EQ(paper["frame_choice"], "paper");
+  EXPECT_EQ(paper["batch_settings"]["frame"], "paper");
+  EXPECT_EQ(json::parse(handrig::io::ReadHandModelGlb((frame_out / "paper.glb").string()).extras_json)["frame_choice"], "paper");
+
+  EXPECT_EQ(Handrig("batch " + hand_in.string() + " -o " + hand_out.string() + " --hand both").code, 2);
+  EXPECT_EQ(Handrig("batch " + frame_in.string() + " -o " + frame_out.string() + " --frame upright").code, 2);
+}
+
 // Killed (SIGKILL) once the first scan is complete, then run again: every scan ends up done
 // exactly once (the complete ones are skipped), with the same results as an uninterrupted run.
 TEST_F(CliBatch, AKilledBatchResumesWithoutRedoingScans) {

@@ -11,7 +11,8 @@ add_executable(handrig
   handrig/cmd_devices.cpp
   handrig/cmd_generate.cpp
   handrig/cmd_rig.cpp
-  handrig/device.cpp)
+  handrig/device.cpp
+  handrig/landmark_flags.cpp)
 target_link_libraries(handrig PRIVATE handrig_app handrig_engine CLI11::CLI11 spdlog::spdlog)
 target_link_libraries(handrig PRIVATE handrig_synth handrig_io_report handrig_io_mesh handrig_compute)
 add_subdirectory(sim)

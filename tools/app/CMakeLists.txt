@@ -3,6 +3,7 @@
 # (batch_inputs), the live session shared by play and serve (play_source, play_session).
 find_package(OpenSSL REQUIRED)
 add_library(handrig_app STATIC
+  landmark_options.cpp
   rig_pipeline.cpp
   peak_memory.cpp
   batch_inputs.cpp

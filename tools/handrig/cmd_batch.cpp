@@ -56,8 +56,7 @@ struct BatchOptions {
   bool figures = true;             // --no-figures turns them off
   std::string skeleton = "nested"; // --skeleton
   size_t target_vertices = 0;      // --target-vertices
-  std::string mode = "default";    // --mode
-  std::string units = "auto";      // --units
+  LandmarkOptionNames landmarks;   // --mode, --frame, --units, --hand (as rig)
   std::string weights = "auto";    // --weights
   std::string compression = "draco";  // --compression draco|none
   std::string keypoints = "webxr";    // --keypoints webxr|openxr|21
@@ -131,8 +130,10 @@ Outputs OutputsOf(const BatchOptions& o, const std::string& name) {
 
 json Settings(const BatchOptions& o) {
   json s = {{"skeleton", o.skeleton}, {"target_vertices", o.target_vertices}, {"figures", o.figures},
-            {"mode", o.mode}, {"units", o.units}};
+            {"mode", o.landmarks.mode}, {"units", o.landmarks.units}};
   // Only when not the default: outputs of earlier versions (Draco, no key) stay up to date.
+  if (o.landmarks.frame != "auto") s["frame"] = o.landmarks.frame;
+  if (o.landmarks.hand != "auto") s["hand"] = o.landmarks.hand;
   if (o.compression != "draco") s["compression"] = o.compression;
   if (o.keypoints != "webxr") s["keypoints"] = o.keypoints;
   return s;
@@ -161,15 +162,6 @@ bool UpToDate(const BatchOptions& o, const Outputs& out, const std::string& sha2
   }
   *report = std::move(j);
   return true;
-}
-
-LandmarkOptions ToLandmarkOptions(const BatchOptions& o) {
-  LandmarkOptions l;
-  l.mode = o.mode == "paper" ? LandmarkMode::Paper : LandmarkMode::Default;
-  if (o.units == "mm") l.units = Units::Millimetres;
-  if (o.units == "cm") l.units = Units::Centimetres;
-  if (o.units == "m") l.units = Units::Metres;
-  return l;
 }
 
 std::string Clock2(double seconds) {
@@ -453,7 +445,7 @@ int RunBatch(const BatchOptions& o, Globals& globals) {
       item.request.model = out.model.string();
       item.request.report = out.report.string();
       if (o.figures) item.request.figures = out.figures.string();
-      item.request.landmarks = ToLandmarkOptions(o);
+      item.request.landmarks = ToLandmarkOptions(o.landmarks);
       item.request.skeleton = o.skeleton;
       item.request.target_vertices = o.target_vertices;
       item.request.weights = o.weights;
@@ -590,10 +582,7 @@ void AddBatchCommand(CLI::App& app, Globals& globals) {
       ->default_val("nested");
   cmd->add_option("--target-vertices", o->target_vertices, "also write NAME.playback.glb of about N vertices")
       ->check(CLI::Range(size_t(1000), size_t(100000000)));
-  cmd->add_option("--mode", o->mode, "default or paper (see rig)")->check(CLI::IsMember({"default", "paper"}))->default_val("default");
-  cmd->add_option("--units", o->units, "auto, mm, cm or m (see rig)")
-      ->check(CLI::IsMember({"auto", "mm", "cm", "m"}))
-      ->default_val("auto");
+  AddLandmarkOptions(*cmd, o->landmarks);
   cmd->add_option("--weights", o->weights, "auto, gpu or cpu (see rig)")
       ->check(CLI::IsMember({"auto", "gpu", "cpu"}))
       ->default_val("auto");

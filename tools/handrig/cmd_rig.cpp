@@ -25,28 +25,13 @@ struct RigOptions {
   std::string output;          // -o MODEL.glb
   std::string report;          // --report REPORT.json
   std::string figures;         // --figures DIR
-  std::string frame = "auto";  // --frame auto|paper
-  std::string mode = "default";  // --mode default|paper
-  std::string units = "auto";  // --units auto|mm|cm|m
-  std::string hand = "auto";   // --hand auto|left|right
+  LandmarkOptionNames landmarks;  // --mode, --frame, --units, --hand
   std::string skeleton = "nested";  // --skeleton nested|webxr
   size_t target_vertices = 0;  // --target-vertices N
   std::string weights = "auto";  // --weights auto|gpu|cpu
   std::string compression = "draco";  // --compression draco|none
   std::string keypoints = "webxr";    // --keypoints webxr|openxr|21
 };
-
-LandmarkOptions ToLandmarkOptions(const RigOptions& o) {
-  LandmarkOptions l;
-  l.mode = o.mode == "paper" ? LandmarkMode::Paper : LandmarkMode::Default;
-  l.frame = o.frame == "paper" ? FrameChoice::Paper : FrameChoice::Auto;
-  if (o.units == "mm") l.units = Units::Millimetres;
-  if (o.units == "cm") l.units = Units::Centimetres;
-  if (o.units == "m") l.units = Units::Metres;
-  if (o.hand == "left") l.hand = Handedness::Left;
-  if (o.hand == "right") l.hand = Handedness::Right;
-  return l;
-}
 
 void RunRig(const RigOptions& o, Globals& globals) {
   if (o.output.empty() && o.report.empty() && o.figures.empty()) {
@@ -65,7 +50,7 @@ void RunRig(const RigOptions& o, Globals& globals) {
   request.weights = o.weights;
   request.compress = o.compression == "draco";
   request.keypoints = *KeypointConventionByName(o.keypoints);  // checked by the option
-  request.landmarks = ToLandmarkOptions(o);
+  request.landmarks = ToLandmarkOptions(o.landmarks);
   request.measure_memory = true;
   auto ctx = OpenDevice(globals);
   LandmarkFinder finder(ctx.get());
@@ -106,18 +91,7 @@ void AddRigCommand(CLI::App& app, Globals& globals) {
   auto* output = cmd->add_option("-o,--output", opts->output, "write the rigged model (glTF 2.0 binary, Draco-compressed unless --compression none)");
   cmd->add_option("--report", opts->report, "write the landmarks report (JSON)");
   cmd->add_option("--figures", opts->figures, "draw the paper's figures from this scan into DIR (PNG)");
-  cmd->add_option("--frame", opts->frame, "auto: find the hand's frame; paper: the scan is already in the paper's frame")
-      ->check(CLI::IsMember({"auto", "paper"}))
-      ->default_val("auto");
-  cmd->add_option("--mode", opts->mode, "default: robust on real scans; paper: the method exactly as the paper writes it")
-      ->check(CLI::IsMember({"default", "paper"}))
-      ->default_val("default");
-  cmd->add_option("--units", opts->units, "units of the scan's coordinates (auto: from the hand's size)")
-      ->check(CLI::IsMember({"auto", "mm", "cm", "m"}))
-      ->default_val("auto");
-  cmd->add_option("--hand", opts->hand, "left or right (auto: detected)")
-      ->check(CLI::IsMember({"auto", "left", "right"}))
-      ->default_val("auto");
+  AddLandmarkOptions(*cmd, opts->landmarks);
   cmd->add_option("--skeleton", opts->skeleton,
                   "nested: joints in the WebXR hierarchy; webxr: the flat layout of the WebXR reference hands (three.js XRHandMeshModel)")
       ->check(CLI::IsMember({"nested", "webxr"}))

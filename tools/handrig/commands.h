@@ -5,6 +5,8 @@
 
 #include <string>
 
+#include "tools/app/landmark_options.h"
+
 namespace handrig::cli {
 
 // Options every subcommand sees, and the exit code the chosen one sets.
@@ -15,6 +17,9 @@ struct Globals {
   bool quiet = false;      // -q: warnings and errors only
   int exit_code = 0;       // set by the subcommand that ran
 };
+
+// --mode, --frame, --units and --hand, as rig and batch both take them.
+void AddLandmarkOptions(CLI::App& cmd, app::LandmarkOptionNames& names);
 
 void AddDevicesCommand(CLI::App& app, Globals& globals);
 void AddGenerateCommand(CLI::App& app, Globals& globals);
