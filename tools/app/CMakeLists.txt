@@ -7,7 +7,8 @@ add_library(handrig_app STATIC
   rig_pipeline.cpp
   peak_memory.cpp
   batch_inputs.cpp
-  play_source.cpp)
+  play_source.cpp
+  play_session.cpp)
 target_include_directories(handrig_app PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(handrig_app
   PUBLIC handrig_engine handrig_compute handrig_rig handrig_play handrig_io_mesh handrig_io_gltf handrig_io_can

@@ -23,7 +23,7 @@
 #include "tools/figures/png_file.h"
 #include "tools/handrig/commands.h"
 #include "tools/handrig/device.h"
-#include "tools/app/play_source.h"
+#include "tools/app/play_session.h"
 
 namespace handrig::cli {
 
@@ -136,10 +136,10 @@ void RunPlay(const PlayArgs& a, Globals& globals) {
   if (a.render_size < 16 || a.render_size > 4096) throw std::invalid_argument("--render-size must be 16..4096");
   const SkinMethod method = ParseSkinMethod(a.skinning);
   const io::HandModel model = io::ReadHandModelGlb(a.model);  // throws ModelError, e.g. for a mesh without a skin
-  const HandSkeleton skeleton = SkeletonFromModel(model);
-  const SensorLayout layout = LoadSensorLayout(a.layout, skeleton);
-  PoseSolver solver(skeleton, layout);
-  PlaySource source(a.source, layout);
+  PlaySession session(model, {.source = a.source, .layout = a.layout, .calibrate = a.calibrate, .log_name = "play"});
+  const HandSkeleton& skeleton = session.skeleton();
+  const SensorLayout& layout = session.layout();
+  const PlaySource& source = session.source();
 
   auto ctx = OpenDevice(globals);
   const SkinMesh mesh{model.mesh.positions, model.mesh.normals, model.mesh.joints, model.mesh.weights,
@@ -168,24 +168,19 @@ void RunPlay(const PlayArgs& a, Globals& globals) {
   uint64_t skinned = 0, sensor_dropouts = 0, clamped = 0;
   io::Take take;
   int64_t first_arrival_ns = -1;
-  bool calibrated = false;
   g_play_stop = 0;
   std::signal(SIGINT, StopPlay);
   std::signal(SIGTERM, StopPlay);
   const auto start = std::chrono::steady_clock::now();
+  SessionPose solved;
   while (!g_play_stop) {
     if (a.duration > 0 && std::chrono::steady_clock::now() - start > std::chrono::duration<double>(a.duration)) break;
-    if (!source.Poll(5)) break;
-    if (!source.ready()) continue;
-    const HandSample sample = source.Take();
-    if (a.calibrate && !calibrated) {
-      if (sample.readings < layout.sensors.size()) continue;  // the reference needs every sensor
-      solver.Calibrate(sample.sensors);
-      calibrated = true;
-      spdlog::info("play: calibrated the sensor mounts on sample {} (the reference pose)", sample.counter);
-    }
-    const auto t0 = std::chrono::steady_clock::now();
-    const SolvedPose pose = solver.Solve(sample.sensors);
+    const PlaySession::Step step = session.Next(5, &solved);
+    if (step == PlaySession::Step::Ended) break;
+    if (step == PlaySession::Step::Idle) continue;
+    const HandSample& sample = solved.sample;
+    const SolvedPose& pose = solved.pose;
+    const auto t0 = solved.solve_start;  // solve + skin time
     SkinMatricesForPose(model, pose.joints, matrices);
     if (pass) {
       pass->Submit(matrices);
@@ -236,7 +231,7 @@ void RunPlay(const PlayArgs& a, Globals& globals) {
   j["source"] = source.description();
   j["layout"] = layout.name;
   j["skinning"] = SkinMethodName(method);
-  j["calibrated"] = calibrated;
+  j["calibrated"] = session.calibrated();
   j["device"] = ctx ? ctx->info().name : "cpu";
   j["vertices"] = model.mesh.vertex_count();
   j["samples_in"] = s.samples;

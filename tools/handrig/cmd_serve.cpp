@@ -15,11 +15,10 @@
 #include <nlohmann/json.hpp>
 
 #include "compute/play/model_pose.h"
-#include "compute/play/pose_solver.h"
 #include "io/can/transport.h"
 #include "io/gltf/hand_model_glb.h"
 #include "tools/handrig/commands.h"
-#include "tools/app/play_source.h"
+#include "tools/app/play_session.h"
 #include "tools/serve/http_server.h"
 #include "tools/serve/model_index.h"
 #include "tools/serve/pose_hub.h"
@@ -87,21 +86,21 @@ std::string PoseEvent(uint64_t seq, double t, int64_t sent_ns, uint16_t counter,
   return fmt::to_string(b);
 }
 
-// The live source -> solver -> hub loop, on its own thread.
+// The live session (source -> solver, as `handrig play`'s) -> hub loop, on its own thread.
 class LiveProducer {
  public:
   LiveProducer(const ServeArgs& a, const io::HandModel& model, serve::PoseHub& hub)
-      : model_(model), skeleton_(SkeletonFromModel(model)), layout_(LoadSensorLayout(a.layout, skeleton_)),
-        solver_(skeleton_, layout_), source_(a.source, layout_), hub_(hub), calibrate_(a.calibrate),
-        min_interval_ns_(a.live_rate > 0 ? static_cast<int64_t>(1e9 / a.live_rate) : 0) {
+      : model_(model),
+        session_(model, {.source = a.source, .layout = a.layout, .calibrate = a.calibrate, .log_name = "serve"}),
+        hub_(hub), min_interval_ns_(a.live_rate > 0 ? static_cast<int64_t>(1e9 / a.live_rate) : 0) {
     nlohmann::ordered_json hello;
     hello["model"] = a.model;
     hello["url"] = "/models/" + a.model + ".glb";
     nlohmann::json names = nlohmann::json::array();
     for (const auto& j : model.joints) names.push_back(j.name);
     hello["joints"] = names;
-    hello["layout"] = layout_.name;
-    hello["source"] = source_.description();
+    hello["layout"] = session_.layout().name;
+    hello["source"] = session_.source().description();
     hello["rate_hz"] = a.live_rate > 0 ? nlohmann::json(a.live_rate) : nlohmann::json(nullptr);
     hello["format"] = "per joint in `joints` order: glTF node-local translation (metres, x y z) and rotation (x y z w)";
     hub_.SetHello("event: hello\ndata: " + hello.dump() + "\n\n");
@@ -112,11 +111,11 @@ class LiveProducer {
     stop_ = true;
     if (thread_.joinable()) thread_.join();
   }
-  std::string description() const { return source_.description(); }
+  std::string description() const { return session_.source().description(); }
 
   nlohmann::json Status() const {
-    return {{"source", source_.description()}, {"layout", layout_.name}, {"samples", samples_.load()},
-            {"solved", solved_.load()}, {"calibrated", calibrated_.load()}};
+    return {{"source", session_.source().description()}, {"layout", session_.layout().name},
+            {"samples", session_.taken()}, {"solved", session_.solved()}, {"calibrated", session_.calibrated()}};
   }
 
  private:
@@ -124,24 +123,19 @@ class LiveProducer {
     std::vector<float> translations(3 * model_.joints.size()), rotations(4 * model_.joints.size());
     int64_t first_ns = -1, last_publish_ns = 0;
     uint64_t seq = 0;
+    SessionPose solved;
     try {
       while (!stop_) {
-        if (!source_.Poll(20)) {
-          hub_.End("the source " + source_.description() + " has ended");
-          spdlog::info("serve: live source {} ended after {} samples", source_.description(), samples_.load());
+        const PlaySession::Step step = session_.Next(20, &solved);
+        if (step == PlaySession::Step::Ended) {
+          const std::string source = session_.source().description();
+          hub_.End("the source " + source + " has ended");
+          spdlog::info("serve: live source {} ended after {} samples", source, session_.taken());
           return;
         }
-        if (!source_.ready()) continue;
-        const HandSample sample = source_.Take();
-        samples_.fetch_add(1);
-        if (calibrate_ && !calibrated_) {
-          if (sample.readings < layout_.sensors.size()) continue;
-          solver_.Calibrate(sample.sensors);
-          calibrated_ = true;
-          spdlog::info("serve: calibrated the sensor mounts on sample {} (the reference pose)", sample.counter);
-        }
-        const SolvedPose pose = solver_.Solve(sample.sensors);
-        solved_.fetch_add(1);
+        if (step == PlaySession::Step::Idle) continue;
+        const HandSample& sample = solved.sample;
+        const SolvedPose& pose = solved.pose;
         const int64_t now = io::RealtimeNs();
         if (min_interval_ns_ && last_publish_ns && now - last_publish_ns < min_interval_ns_) continue;
         last_publish_ns = now;
@@ -161,15 +155,10 @@ class LiveProducer {
   }
 
   const io::HandModel& model_;
-  HandSkeleton skeleton_;
-  SensorLayout layout_;
-  PoseSolver solver_;
-  PlaySource source_;
+  PlaySession session_;
   serve::PoseHub& hub_;
-  bool calibrate_;
   int64_t min_interval_ns_;
-  std::atomic<bool> stop_{false}, calibrated_{false};
-  std::atomic<uint64_t> samples_{0}, solved_{0};
+  std::atomic<bool> stop_{false};
   std::thread thread_;
 };
 
