@@ -11,7 +11,6 @@ add_executable(handrig
   handrig/cmd_devices.cpp
   handrig/cmd_generate.cpp
   handrig/cmd_rig.cpp
-  handrig/device.cpp
   handrig/landmark_flags.cpp)
 target_link_libraries(handrig PRIVATE handrig_app handrig_engine CLI11::CLI11 spdlog::spdlog)
 target_link_libraries(handrig PRIVATE handrig_synth handrig_io_report handrig_io_mesh handrig_compute)
@@ -32,8 +31,8 @@ add_subdirectory(serve)
 target_sources(handrig PRIVATE handrig/cmd_serve.cpp)
 target_link_libraries(handrig PRIVATE handrig_serve)
 if(TARGET handrig_viewer_assets)
-  target_link_libraries(handrig PRIVATE handrig_viewer_assets)
-  target_compile_definitions(handrig PRIVATE HANDRIG_HAVE_VIEWER=1)
+  target_link_libraries(handrig_app PRIVATE handrig_viewer_assets)
+  target_compile_definitions(handrig_app PRIVATE HANDRIG_HAVE_VIEWER=1)
 endif()
 
 if(HANDRIG_BUILD_BENCHMARKS)

@@ -8,8 +8,12 @@ add_library(handrig_app STATIC
   peak_memory.cpp
   batch_inputs.cpp
   play_source.cpp
-  play_session.cpp)
+  play_session.cpp
+  device.cpp
+  play.cpp
+  serve.cpp
+  batch.cpp)
 target_include_directories(handrig_app PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(handrig_app
   PUBLIC handrig_engine handrig_compute handrig_rig handrig_play handrig_io_mesh handrig_io_gltf handrig_io_can
-  PRIVATE handrig_io_report handrig_figures handrig_util OpenSSL::Crypto spdlog::spdlog nlohmann_json::nlohmann_json)
+  PRIVATE handrig_io_report handrig_io_bvh handrig_figures handrig_serve handrig_util PkgConfig::CAIRO OpenSSL::Crypto spdlog::spdlog nlohmann_json::nlohmann_json)

@@ -1,15 +1,15 @@
-// The Vulkan device a subcommand runs on, chosen by --device.
+// The Vulkan device a subcommand runs on, chosen by --device and --validation.
 #pragma once
 
 #include <memory>
 
-#include "engine/context.h"
+#include "tools/app/device.h"
 #include "tools/handrig/commands.h"
 
 namespace handrig::cli {
 
-// nullptr for --device cpu (the CPU references of every pass); otherwise a context, or a
-// VulkanError whose message says there is no device and that --device cpu works without one.
-std::unique_ptr<engine::Context> OpenDevice(const Globals& globals);
+inline std::unique_ptr<engine::Context> OpenDevice(const Globals& globals) {
+  return app::OpenDevice({globals.device, globals.validation});
+}
 
 }  // namespace handrig::cli

@@ -1,8 +1,8 @@
-#include "tools/handrig/device.h"
+#include "tools/app/device.h"
 
-namespace handrig::cli {
+namespace handrig::app {
 
-std::unique_ptr<engine::Context> OpenDevice(const Globals& globals) {
+std::unique_ptr<engine::Context> OpenDevice(const DeviceChoice& globals) {
   if (globals.device == "cpu") return nullptr;
   engine::DeviceOptions options;
   options.device = globals.device == "auto" ? std::string() : globals.device;
@@ -15,4 +15,4 @@ std::unique_ptr<engine::Context> OpenDevice(const Globals& globals) {
   }
 }
 
-}  // namespace handrig::cli
+}  // namespace handrig::app
