@@ -1,39 +1,31 @@
-# Executables: the handrig command (one file per subcommand) and the benchmarks.
+# Executables: the handrig command (tools/handrig: one file per subcommand, its options over the
+# application library in tools/app) and the benchmarks; the libraries they share.
 add_subdirectory(synth)
 add_subdirectory(figures)
 add_subdirectory(testhands)
-
+add_subdirectory(sim)
+# serve: the HTTP server and the browser viewer (embedded at build time: tools/viewer/README.md).
+add_subdirectory(viewer)
+add_subdirectory(serve)
 add_subdirectory(app)
 
-# The handrig command: option parsing over handrig_app (tools/app).
 add_executable(handrig
   handrig/main.cpp
+  handrig/landmark_flags.cpp
   handrig/cmd_devices.cpp
   handrig/cmd_generate.cpp
   handrig/cmd_rig.cpp
-  handrig/landmark_flags.cpp)
-target_link_libraries(handrig PRIVATE handrig_app handrig_engine CLI11::CLI11 spdlog::spdlog)
-target_link_libraries(handrig PRIVATE handrig_synth handrig_io_report handrig_io_mesh handrig_compute)
-add_subdirectory(sim)
-target_sources(handrig PRIVATE handrig/cmd_sim.cpp handrig/cmd_can_decode.cpp handrig/cmd_can_capacity.cpp)
-target_link_libraries(handrig PRIVATE handrig_sim handrig_io_can nlohmann_json::nlohmann_json)
-target_sources(handrig PRIVATE handrig/cmd_inspect.cpp handrig/cmd_convert.cpp)
-target_link_libraries(handrig PRIVATE handrig_io_gltf handrig_io_bvh nlohmann_json::nlohmann_json)
-# rig -o (the rigged model) and --figures.
-target_link_libraries(handrig PRIVATE handrig_rig handrig_figures)
-# batch: folders of scans through a load / device / encode pipeline.
-target_sources(handrig PRIVATE handrig/cmd_batch.cpp)
-target_sources(handrig PRIVATE handrig/cmd_play.cpp)
-target_link_libraries(handrig PRIVATE handrig_play handrig_figures PkgConfig::CAIRO)
-# serve: models, the browser viewer (embedded at build time: tools/viewer/README.md) and the live pose over HTTP.
-add_subdirectory(viewer)
-add_subdirectory(serve)
-target_sources(handrig PRIVATE handrig/cmd_serve.cpp)
-target_link_libraries(handrig PRIVATE handrig_serve)
-if(TARGET handrig_viewer_assets)
-  target_link_libraries(handrig_app PRIVATE handrig_viewer_assets)
-  target_compile_definitions(handrig_app PRIVATE HANDRIG_HAVE_VIEWER=1)
-endif()
+  handrig/cmd_batch.cpp
+  handrig/cmd_play.cpp
+  handrig/cmd_serve.cpp
+  handrig/cmd_sim.cpp
+  handrig/cmd_can_decode.cpp
+  handrig/cmd_can_capacity.cpp
+  handrig/cmd_inspect.cpp
+  handrig/cmd_convert.cpp)
+target_link_libraries(handrig PRIVATE handrig_app handrig_synth handrig_sim handrig_compute handrig_engine handrig_io_report
+                                      handrig_io_mesh handrig_io_gltf handrig_io_bvh handrig_io_can handrig_util
+                                      CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)
 
 if(HANDRIG_BUILD_BENCHMARKS)
   add_executable(bench_passes bench/bench_passes.cpp)
