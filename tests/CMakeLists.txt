@@ -104,6 +104,7 @@ handrig_test(cli_rig_test SOURCES cli_rig_test.cpp LIBS handrig_io_report handri
 handrig_test(cli_batch_test SOURCES cli_batch_test.cpp LIBS handrig_io_report handrig_io_gltf nlohmann_json::nlohmann_json)
 # The application library itself (tools/app), not through the CLI.
 handrig_test(app_landmark_options_test SOURCES app_landmark_options_test.cpp LIBS handrig_app)
+handrig_test(app_play_session_test SOURCES app_play_session_test.cpp LIBS handrig_app handrig_rig handrig_synth nlohmann_json::nlohmann_json)
 
 # glTF 2.0 + KHR_draco_mesh_compression hand models (io/gltf).
 handrig_test(gltf_writer_test SOURCES gltf_writer_test.cpp LIBS handrig_io_gltf nlohmann_json::nlohmann_json)
