@@ -1,40 +1,31 @@
-# Executables: the handrig command (one file per subcommand) and the benchmarks.
+# Executables: the handrig command (tools/handrig: one file per subcommand, its options over the
+# application library in tools/app) and the benchmarks; the libraries they share.
 add_subdirectory(synth)
 add_subdirectory(figures)
 add_subdirectory(testhands)
+add_subdirectory(sim)
+# serve: the HTTP server and the browser viewer (embedded at build time: tools/viewer/README.md).
+add_subdirectory(viewer)
+add_subdirectory(serve)
+add_subdirectory(app)
 
 add_executable(handrig
   handrig/main.cpp
+  handrig/landmark_flags.cpp
   handrig/cmd_devices.cpp
   handrig/cmd_generate.cpp
   handrig/cmd_rig.cpp
-  handrig/device.cpp
-  handrig/peak_memory.cpp
-  handrig/rig_pipeline.cpp)
-target_link_libraries(handrig PRIVATE handrig_engine CLI11::CLI11 spdlog::spdlog)
-target_link_libraries(handrig PRIVATE handrig_synth handrig_io_report handrig_io_mesh handrig_compute)
-add_subdirectory(sim)
-target_sources(handrig PRIVATE handrig/cmd_sim.cpp handrig/cmd_can_decode.cpp handrig/cmd_can_capacity.cpp)
-target_link_libraries(handrig PRIVATE handrig_sim handrig_io_can nlohmann_json::nlohmann_json)
-target_sources(handrig PRIVATE handrig/cmd_inspect.cpp handrig/cmd_convert.cpp)
-target_link_libraries(handrig PRIVATE handrig_io_gltf handrig_io_bvh nlohmann_json::nlohmann_json)
-# rig -o (the rigged model) and --figures.
-target_link_libraries(handrig PRIVATE handrig_rig handrig_figures)
-# batch: folders of scans through a load / device / encode pipeline; SHA-256 of inputs for resuming.
-find_package(OpenSSL REQUIRED)
-target_sources(handrig PRIVATE handrig/cmd_batch.cpp handrig/batch_inputs.cpp)
-target_link_libraries(handrig PRIVATE OpenSSL::Crypto)
-target_sources(handrig PRIVATE handrig/cmd_play.cpp handrig/play_source.cpp)
-target_link_libraries(handrig PRIVATE handrig_play handrig_figures PkgConfig::CAIRO)
-# serve: models, the browser viewer (embedded at build time: tools/viewer/README.md) and the live pose over HTTP.
-add_subdirectory(viewer)
-add_subdirectory(serve)
-target_sources(handrig PRIVATE handrig/cmd_serve.cpp)
-target_link_libraries(handrig PRIVATE handrig_serve)
-if(TARGET handrig_viewer_assets)
-  target_link_libraries(handrig PRIVATE handrig_viewer_assets)
-  target_compile_definitions(handrig PRIVATE HANDRIG_HAVE_VIEWER=1)
-endif()
+  handrig/cmd_batch.cpp
+  handrig/cmd_play.cpp
+  handrig/cmd_serve.cpp
+  handrig/cmd_sim.cpp
+  handrig/cmd_can_decode.cpp
+  handrig/cmd_can_capacity.cpp
+  handrig/cmd_inspect.cpp
+  handrig/cmd_convert.cpp)
+target_link_libraries(handrig PRIVATE handrig_app handrig_synth handrig_sim handrig_compute handrig_engine handrig_io_report
+                                      handrig_io_mesh handrig_io_gltf handrig_io_bvh handrig_io_can handrig_util
+                                      CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)
 
 if(HANDRIG_BUILD_BENCHMARKS)
   add_executable(bench_passes bench/bench_passes.cpp)
@@ -83,6 +74,6 @@ if(HANDRIG_BUILD_BENCHMARKS)
   add_executable(bench_draco bench/bench_draco.cpp)
   target_link_libraries(bench_draco PRIVATE handrig_io_gltf handrig_rig handrig_synth ${HANDRIG_DRACO_TARGET} Eigen3::Eigen)
   # A model written in 1-8 parts (the writer itself), serial and parallel: time, memory, bytes.
-  add_executable(bench_draco_parts bench/bench_draco_parts.cpp handrig/peak_memory.cpp)
-  target_link_libraries(bench_draco_parts PRIVATE handrig_io_gltf CLI11::CLI11)
+  add_executable(bench_draco_parts bench/bench_draco_parts.cpp)
+  target_link_libraries(bench_draco_parts PRIVATE handrig_app handrig_io_gltf CLI11::CLI11)
 endif()
