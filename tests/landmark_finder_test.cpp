@@ -78,6 +78,29 @@ TEST_P(ClosedScanAccuracy, TheCapTellsTheWristEnd) {
 
 INSTANTIATE_TEST_SUITE_P(CappedHands, ClosedScanAccuracy, ::testing::Values(2, 5, 8, 11));
 
+// Thumbs laid along the palm on hands whose fingers touch (the wide generator set's seeds 1017
+// and 1115): the thumb's end of the row told by its wider distal part and lower tip where the gap
+// and the web say little, and a thumb's length from its chain, its web lying near its tip. Both
+// hands were refused before (the index or the thumb "9-16 mm long"), 1017 with thumb and little
+// finger swapped. (The distal-axis rule that also helps here is LandmarkStageDistalAxis's.)
+class AdductedThumbOnTouchingFingers : public VulkanTest, public ::testing::WithParamInterface<int> {};
+
+TEST_P(AdductedThumbOnTouchingFingers, IsFoundAsTheThumb) {
+  LandmarkFinder finder(&ctx());
+  const auto params = bench::WideHand(GetParam(), 200'000, 1000);
+  ASSERT_GE(params.thumb_adduction, 1.0) << bench::HandVariantName(params);
+  const bench::HandResult r = bench::EvaluateHand(params, finder, {});
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_TRUE(r.hand_right);
+  for (int f = 0; f < kFingerCount; ++f) {
+    const int tip = FingerTipJoint(static_cast<Finger>(f));
+    // Measured 0.2-4.7 mm in 3-D (1017's thumb tip the largest): a swapped thumb is 50 mm off.
+    EXPECT_LE(r.joints[tip].full, 6.0) << kJointNames[tip];
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(WideSet, AdductedThumbOnTouchingFingers, ::testing::Values(2, 16));
+
 TEST_F(VulkanTest, GpuPassesAndCpuReferencesAgree) {
   synth::HandParams p = bench::VariedHand(2, kVertices, 77);
   const auto g = synth::GenerateHand(p);

@@ -385,6 +385,52 @@ TEST_F(LandmarkStages, PlausibilityRefusesATipAtTheWristAndNotesAPaperModeStep) 
       (PlausibilityJob{&c.joints.joints, c.joints.wrist, bases, &c.fingers, &kPaperStrategy, &notes}.Run()));
   ASSERT_FALSE(notes.empty());
   EXPECT_NE(notes[0].find("paper step 1.4"), std::string::npos) << notes[0];
+  // Two joints closer than a bone can be (the paper's Finger boundary with fewer extrema than
+  // joints): refused by name in either mode, not left to fail in the rig.
+  auto close = c.joints.joints;
+  close[4][2] = close[4][1] + dvec3(0, 0, 0.3);
+  for (const LandmarkStrategy* strategy : {&kDefault, &kPaperStrategy}) {
+    try {
+      PlausibilityJob{&close, c.joints.wrist, c.profiles.bases, &c.fingers, strategy, nullptr}.Run();
+      FAIL() << "a little finger with its PIP on its DIP was accepted";
+    } catch (const HandError& e) {
+      EXPECT_NE(std::string(e.what()).find("the little finger's PIP and DIP lie 0.30 mm apart"), std::string::npos) << e.what();
+      if (strategy == &kPaperStrategy) EXPECT_NE(std::string(e.what()).find("paper step 2.4"), std::string::npos) << e.what();
+    }
+  }
+}
+
+// A finger's distal part as wide as it is long (a finger touching its neighbour up to near its
+// tip): its principal axis lies across the finger, and the refit keeps the line towards the web
+// instead; a part longer than wide is refitted, turning from that line to its own axis.
+TEST(LandmarkStageDistalAxis, KeepsTheLineOnAPartAsWideAsLong) {
+  auto box = [](double hx, double hy, double hz) {
+    std::vector<float> v;
+    for (double x = -hx; x <= hx + 1e-9; x += 0.5) {
+      for (double y = -hy; y <= hy + 1e-9; y += 0.5) {
+        for (double z = 0; z <= hz + 1e-9; z += 0.5) v.insert(v.end(), {float(x), float(y), float(z)});
+      }
+    }
+    return v;
+  };
+  auto all = [](const std::vector<float>& v) {
+    std::vector<uint32_t> idx(v.size() / 3);
+    for (uint32_t i = 0; i < idx.size(); ++i) idx[i] = i;
+    return idx;
+  };
+  std::array<dvec3, 5> tips;
+  for (int f = 0; f < 5; ++f) tips[f] = dvec3(100.0 * (f + 1), 0, 0);
+  dvec3 centre;
+  // 14 x 12 x 8 mm: widest across (x), but barely (sd 4.0 against 3.5).
+  const std::vector<float> stub = box(7, 6, 8);
+  tips[0] = dvec3(0, 0, 8);
+  const dvec3 kept = DistalAxis(stub, tips, 0, dvec3(0, 0, -30), 20.0, &centre, all(stub));
+  EXPECT_GT(kept.z, 0.99) << kept.x << " " << kept.y << " " << kept.z;
+  // 10 x 8 x 30 mm along z, the line towards the web 31 degrees off: refitted to z.
+  const std::vector<float> finger = box(5, 4, 30);
+  tips[0] = dvec3(0, 0, 30);
+  const dvec3 refit = DistalAxis(finger, tips, 0, dvec3(-30, 0, -20), 40.0, &centre, all(finger));
+  EXPECT_GT(refit.z, 0.999) << refit.x << " " << refit.y << " " << refit.z;
 }
 
 TEST_F(LandmarkStages, ChainedByHandTheStagesGiveTheFindersAnswer) {
