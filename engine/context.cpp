@@ -423,6 +423,7 @@ void Context::LoadPipelineCache(const std::string& path_option) {
       std::ifstream in(pipeline_cache_file_, std::ios::binary);
       if (in) data.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
     }
+    pipeline_cache_on_disk_ = data;
   }
   // Only hand the driver a cache written by this very device and driver build.
   if (data.size() >= sizeof(VkPipelineCacheHeaderVersionOne)) {
@@ -452,6 +453,10 @@ void Context::SavePipelineCache() {
   Check(vkGetPipelineCacheData(device_, pipeline_cache_, &size, nullptr), "vkGetPipelineCacheData");
   std::vector<char> data(size);
   Check(vkGetPipelineCacheData(device_, pipeline_cache_, &size, data.data()), "vkGetPipelineCacheData");
+  data.resize(size);
+  // Nothing new (every pipeline came from the cache, or the driver keeps none, as lavapipe):
+  // rewriting the same bytes would cost two fsyncs per run.
+  if (data == pipeline_cache_on_disk_) return;
   namespace fs = std::filesystem;
   std::error_code ec;
   fs::create_directories(fs::path(pipeline_cache_file_).parent_path(), ec);

@@ -107,6 +107,7 @@ class Context {
   uint32_t queue_family_ = 0;
   VkPipelineCache pipeline_cache_ = VK_NULL_HANDLE;
   std::string pipeline_cache_file_;
+  std::vector<char> pipeline_cache_on_disk_;  // the file's bytes as loaded (empty: none)
   VkPhysicalDeviceMemoryProperties memory_{};
   DeviceInfo info_;
   bool validation_ = false;

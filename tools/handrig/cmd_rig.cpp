@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
+#include <future>
+#include <memory>
 
 #include <nlohmann/json.hpp>
 
@@ -50,6 +52,18 @@ void RunRig(const RigOptions& o, Globals& globals) {
   if (o.output.empty() && o.report.empty() && o.figures.empty()) {
     spdlog::warn("nothing to write: give -o MODEL.glb, --report REPORT.json and/or --figures DIR");
   }
+  // The device (lavapipe loads LLVM and the finder's pipelines) opens while the scan loads: the
+  // two are independent and each leaves a core mostly idle. The scan's error, if any, comes first.
+  struct Device {
+    std::unique_ptr<engine::Context> ctx;
+    std::unique_ptr<LandmarkFinder> finder;
+  };
+  std::future<Device> opening = std::async(std::launch::async, [&globals] {
+    Device d;
+    d.ctx = OpenDevice(globals);
+    d.finder = std::make_unique<LandmarkFinder>(d.ctx.get());
+    return d;
+  });
   const LoadedScan scan = LoadScan(o.scan);
   spdlog::info("{}: {} vertices, {} triangles ({}, {:.0f} ms)", io::TerminalSafe(o.scan), scan.mesh.vertex_count(),
                scan.mesh.triangle_count(), scan.read.format, scan.load_ms);
@@ -65,9 +79,8 @@ void RunRig(const RigOptions& o, Globals& globals) {
   request.keypoints = *KeypointConventionByName(o.keypoints);  // checked by the option
   request.landmarks = ToLandmarkOptions(o);
   request.measure_memory = true;
-  auto ctx = OpenDevice(globals);
-  LandmarkFinder finder(ctx.get());
-  const RigResult result = RigLoadedScan(scan, request, ctx.get(), finder);
+  const Device device = opening.get();
+  const RigResult result = RigLoadedScan(scan, request, device.ctx.get(), *device.finder);
   const LandmarkDiagnostics& d = result.landmarks.diagnostics;
   for (const auto& note : d.notes) spdlog::info("{}", note);
   const HandLandmarks& l = result.landmarks.landmarks;
