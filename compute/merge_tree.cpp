@@ -1,6 +1,7 @@
 #include "compute/merge_tree.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -8,6 +9,7 @@
 
 #include "compute/ordered_float.h"
 #include "util/huge_pages.h"
+#include "util/parallel_for.h"
 
 namespace handrig {
 
@@ -38,15 +40,19 @@ void MergeTreeJob::Run() const {
 
   // Sweep from the highest value down (ties: lower index first, a strict total order): a stable
   // LSD radix sort of the local ids (already in index order) by descending value, four byte
-  // passes - several times faster than a comparison sort on a million vertices.
+  // passes - several times faster than a comparison sort on a million vertices. The four byte
+  // histograms come from one pass; a byte all keys share needs no pass.
   HugeVector<uint32_t> order(m), scratch(m), key(m), key_scratch(m);
+  std::vector<std::array<uint32_t, 257>> counts(4, std::array<uint32_t, 257>{});
   for (uint32_t i = 0; i < m; ++i) {
     order[i] = i;
-    key[i] = ~OrderedFromFloat(values[global[i]]);
+    const uint32_t k = ~OrderedFromFloat(values[global[i]]);
+    key[i] = k;
+    for (int d = 0; d < 4; ++d) ++counts[d][((k >> (8 * d)) & 0xff) + 1];
   }
   for (int shift = 0; shift < 32; shift += 8) {
-    uint32_t count[257] = {};
-    for (uint32_t i = 0; i < m; ++i) ++count[((key[i] >> shift) & 0xff) + 1];
+    auto& count = counts[shift / 8];
+    if (m == 0 || count[((key[0] >> shift) & 0xff) + 1] == m) continue;
     for (int b = 0; b < 256; ++b) count[b + 1] += count[b];
     for (uint32_t i = 0; i < m; ++i) {
       const uint32_t slot = count[(key[i] >> shift) & 0xff]++;
@@ -58,13 +64,11 @@ void MergeTreeJob::Run() const {
   }
   // From here on a vertex is its rank in the sweep: each vertex's rank (or UINT32_MAX, left out).
   HugeVector<uint32_t>& rank_of = local;  // reused: local ids are not needed again
-  {
-    HugeVector<uint32_t> rank(m);
-    for (uint32_t r = 0; r < m; ++r) rank[order[r]] = r;
-    for (uint32_t i = 0; i < m; ++i) rank_of[global[i]] = rank[i];
+  HugeVector<uint32_t> vertex_at(m);      // rank -> vertex
+  for (uint32_t r = 0; r < m; ++r) {
+    vertex_at[r] = global[order[r]];
+    rank_of[vertex_at[r]] = r;
   }
-  HugeVector<uint32_t> vertex_at(m);  // rank -> vertex
-  for (uint32_t r = 0; r < m; ++r) vertex_at[r] = global[order[r]];
   global = {};
   order = {};
   scratch = {};
@@ -72,26 +76,42 @@ void MergeTreeJob::Run() const {
   key_scratch = {};
 
   // Per rank, its neighbours swept before it (lower ranks): all the sweep looks at, in a CSR
-  // half the size of the full adjacency.
+  // half the size of the full adjacency. Built over ranges of triangles in parallel, each range's
+  // entries after the previous range's, so every list keeps triangle order (which the sweep's
+  // events depend on) whatever the thread count.
   HugeVector<uint32_t> offsets(m + 1, 0);
   const size_t tris = indices.size() / 3;
-  for (size_t t = 0; t < tris; ++t) {
-    for (int e = 0; e < 3; ++e) {
-      const uint32_t a = rank_of[indices[3 * t + e]], b = rank_of[indices[3 * t + (e + 1) % 3]];
-      if (a != UINT32_MAX && b != UINT32_MAX && a != b) ++offsets[std::max(a, b) + 1];
-    }
-  }
-  std::partial_sum(offsets.begin(), offsets.end(), offsets.begin());
-  HugeVector<uint32_t> lower(offsets[m]);
-  {
-    HugeVector<uint32_t> fill(offsets.begin(), offsets.end() - 1);
-    for (size_t t = 0; t < tris; ++t) {
-      for (int e = 0; e < 3; ++e) {
-        const uint32_t a = rank_of[indices[3 * t + e]], b = rank_of[indices[3 * t + (e + 1) % 3]];
-        if (a != UINT32_MAX && b != UINT32_MAX && a != b) lower[fill[std::max(a, b)]++] = std::min(a, b);
+  const unsigned threads = ParallelRangeCount(tris, 0, 1 << 16);
+  std::vector<HugeVector<uint32_t>> cursor(threads);  // per range: its entries per rank, then where they go
+  auto for_edges = [&](size_t b, size_t e, auto&& edge) {
+    for (size_t t = b; t < e; ++t) {
+      const uint32_t r[3] = {rank_of[indices[3 * t]], rank_of[indices[3 * t + 1]], rank_of[indices[3 * t + 2]]};
+      for (int k = 0; k < 3; ++k) {
+        const uint32_t a = r[k], c = r[(k + 1) % 3];
+        if (a != UINT32_MAX && c != UINT32_MAX && a != c) edge(std::max(a, c), std::min(a, c));
       }
     }
+  };
+  ParallelFor(tris, threads, [&](size_t b, size_t e, unsigned ti) {
+    HugeVector<uint32_t>& count = cursor[ti];
+    count.assign(m, 0);
+    for_edges(b, e, [&](uint32_t hi, uint32_t) { ++count[hi]; });
+  }, 1 << 16);
+  for (uint32_t v = 0; v < m; ++v) {
+    uint32_t at = offsets[v];
+    for (HugeVector<uint32_t>& c : cursor) {
+      const uint32_t k = c[v];
+      c[v] = at;
+      at += k;
+    }
+    offsets[v + 1] = at;
   }
+  HugeVector<uint32_t> lower(offsets[m]);
+  ParallelFor(tris, threads, [&](size_t b, size_t e, unsigned ti) {
+    uint32_t* fill = cursor[ti].data();
+    for_edges(b, e, [&](uint32_t hi, uint32_t lo) { lower[fill[hi]++] = lo; });
+  }, 1 << 16);
+  cursor = {};
 
   HugeVector<uint32_t> parent(m);  // union-find over ranks
   HugeVector<uint32_t> top(m);     // per root: its component's maximum (the lowest rank in it)

@@ -28,30 +28,26 @@ inline uint64_t Mix(uint64_t x) {
 void MeshBoundaryJob::Run(unsigned threads) const {
   const size_t n = positions.size() / 3, tris = indices.size() / 3;
   threads = ResolveThreads(threads);
+  // No per-vertex "used" flags: a vertex no triangle references keeps a zero balance.
   std::vector<std::vector<uint64_t>> balance(threads, std::vector<uint64_t>(n, 0));
-  std::vector<std::vector<uint8_t>> used(threads, std::vector<uint8_t>(n, 0));
   ParallelFor(tris, threads, [&](size_t b, size_t e, unsigned ti) {
     uint64_t* sum = balance[ti].data();
-    uint8_t* u = used[ti].data();
     for (size_t t = b; t < e; ++t) {
       for (int k = 0; k < 3; ++k) {
         const uint32_t from = indices[3 * t + k], to = indices[3 * t + (k + 1) % 3];
         sum[from] += Mix(to);  // outgoing half-edge from -> to
         sum[to] -= Mix(from);  // incoming at `to`, from `from`
-        u[from] = 1;
       }
     }
   });
   boundary->assign(n, 0);
-  for (size_t i = 0; i < n; ++i) {
-    uint64_t s = 0;
-    uint8_t in_use = 0;
-    for (unsigned t = 0; t < threads; ++t) {
-      s += balance[t][i];
-      in_use |= used[t][i];
+  ParallelFor(n, threads, [&](size_t b, size_t e, unsigned) {
+    for (size_t i = b; i < e; ++i) {
+      uint64_t s = 0;
+      for (unsigned t = 0; t < threads; ++t) s += balance[t][i];
+      (*boundary)[i] = s != 0;
     }
-    (*boundary)[i] = in_use && s != 0;
-  }
+  });
 }
 
 std::vector<uint32_t> LargestCluster(std::span<const float> points, float cell) {

@@ -68,9 +68,15 @@ void ProfileJob::Run(unsigned threads) const {
       for (size_t a = 0; a < axes.size(); ++a) {
         const ProfileAxis& ax = axes[a];
         const glm::vec3 d = q - ax.origin;
-        const float s = glm::dot(d, ax.axis), t = glm::dot(d, ax.t_dir), w = glm::dot(d, ax.w_dir);
+        // The cheap tests first (most vertices lie outside most axes' s range); the same values
+        // as computing all three then testing.
+        const float s = glm::dot(d, ax.axis);
+        if (s < ax.s_min || s >= ax.s_max) continue;
+        const float w = glm::dot(d, ax.w_dir);
+        if (std::abs(w) > ax.w_limit) continue;
+        const float t = glm::dot(d, ax.t_dir);
         const float r = std::sqrt(t * t + w * w);
-        if (s < ax.s_min || s >= ax.s_max || r > ax.radius || std::abs(w) > ax.w_limit) continue;
+        if (r > ax.radius) continue;
         const float scale = static_cast<float>(bins) / (ax.s_max - ax.s_min);
         const float x = (s - ax.s_min) * scale, f = std::floor(x);
         const size_t cell = a * bins + static_cast<size_t>(std::clamp(f, 0.0f, static_cast<float>(bins - 1)));
