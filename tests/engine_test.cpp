@@ -1,7 +1,13 @@
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <numeric>
+#include <string>
 #include <vector>
 
 #include "engine/buffer.h"
@@ -44,6 +50,39 @@ TEST_F(VulkanTest, UnknownDeviceSelectorIsAClearError) {
   } catch (const VulkanError& e) {
     EXPECT_NE(std::string(e.what()).find("no-such-gpu-xyz"), std::string::npos) << e.what();
   }
+}
+
+// The cache file is written when the driver's data differs from the file's, and left alone
+// (no rewrite, no fsyncs) when a run added nothing: the same inode and bytes after a second run.
+TEST_F(VulkanTest, PipelineCacheIsWrittenOnceAndNotRewrittenUnchanged) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("handrig-cache-test-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const fs::path file = dir / "cache.bin";
+  DeviceOptions options;
+  options.validation = true;
+  options.pipeline_cache_path = file.string();
+  {
+    Context first(options);
+    ComputePipeline pipeline(first, {"scale", shaders::scale_comp(), 2, 8, {64}});
+    EXPECT_TRUE(first.validation_messages().empty());
+  }
+  ASSERT_TRUE(fs::exists(file)) << "the first run writes the cache";
+  struct stat before {};
+  ASSERT_EQ(::stat(file.c_str(), &before), 0);
+  std::ifstream in(file, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), {});
+  {
+    Context second(options);
+    ComputePipeline pipeline(second, {"scale", shaders::scale_comp(), 2, 8, {64}});  // from the cache
+    EXPECT_TRUE(second.validation_messages().empty());
+  }
+  struct stat after {};
+  ASSERT_EQ(::stat(file.c_str(), &after), 0);
+  std::ifstream again(file, std::ios::binary);
+  EXPECT_EQ(std::string((std::istreambuf_iterator<char>(again)), {}), bytes);
+  EXPECT_EQ(after.st_ino, before.st_ino) << "an unchanged cache was replaced (written again)";
+  fs::remove_all(dir);
 }
 
 TEST_F(VulkanTest, DispatchRoundTripAndTimers) {
