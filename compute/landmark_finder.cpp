@@ -1,8 +1,10 @@
 #include "compute/landmark_finder.h"
 
 #include <chrono>
+#include <cmath>
 #include <memory>
 #include <stdexcept>
+#include <vector>
 
 #include "compute/device_mesh.h"
 #include "compute/huge_allocator.h"
@@ -19,6 +21,7 @@
 #include "compute/landmark_stages/tips_and_webs.h"
 #include "compute/landmark_stages/wrist.h"
 #include "compute/moments.h"
+#include "util/parallel_for.h"
 
 // The finder runs the stages of compute/landmark_stages/ in order, each a job with explicit
 // inputs and outputs; the mode is one strategy table picked here (stages/strategy.h).
@@ -51,13 +54,28 @@ void ValidateInput(std::span<const float> positions, std::span<const uint32_t> i
     throw HandError("the mesh has only " + std::to_string(n) +
                     " vertices: a hand scan for landmark detection needs at least 2000");
   }
-  for (size_t i = 0; i < positions.size(); ++i) {
-    if (!std::isfinite(positions[i])) {
-      throw HandError("vertex " + std::to_string(i / 3) + " has a non-finite coordinate");
+  // Over ranges in parallel, each range's first problem kept: the lowest range's is the one a
+  // single loop meets first.
+  auto first_bad = [](size_t count, auto&& bad) {
+    std::vector<size_t> first(ParallelRangeCount(count, 0, 1 << 16), SIZE_MAX);
+    ParallelFor(count, 0, [&](size_t b, size_t e, unsigned r) {
+      for (size_t i = b; i < e; ++i) {
+        if (bad(i)) {
+          first[r] = i;
+          return;
+        }
+      }
+    }, 1 << 16);
+    for (size_t f : first) {
+      if (f != SIZE_MAX) return f;
     }
+    return size_t{SIZE_MAX};
+  };
+  if (const size_t i = first_bad(positions.size(), [&](size_t k) { return !std::isfinite(positions[k]); }); i != SIZE_MAX) {
+    throw HandError("vertex " + std::to_string(i / 3) + " has a non-finite coordinate");
   }
-  for (uint32_t v : indices) {
-    if (v >= n) throw HandError("a triangle references vertex " + std::to_string(v) + " beyond the mesh");
+  if (const size_t i = first_bad(indices.size(), [&](size_t k) { return indices[k] >= n; }); i != SIZE_MAX) {
+    throw HandError("a triangle references vertex " + std::to_string(indices[i]) + " beyond the mesh");
   }
 }
 

@@ -1,6 +1,7 @@
 #include "compute/profile.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -47,26 +48,45 @@ void ProfileJob::Run(unsigned threads) const {
       w_max = std::max(w_max, w - k); w_min = std::min(w_min, w + k);
     }
   };
-  // A member in bin `local` (fraction u of the way along it) of axis a, reaching its neighbours:
+  // A member in bin `local` (fraction u of the way along it) of axis a reaches its neighbours:
   // moved in by spill x d / (1 - d / bin length), d its distance past the neighbour's edge, so
-  // that its reach ends (infinitely far in) where it would enter the bin beyond.
-  auto spill_to_neighbours = [&](Cell* out, size_t a, size_t local, float u, float bin_len, float t, float w) {
-    const auto inwards = [&](float frac) { return spill * (frac * bin_len) / (1.0f - frac); };
-    if (local > 0 && u < 1.0f) out[a * bins + local - 1].Extend(t, w, inwards(u));
-    if (local + 1 < bins && u > 0.0f) out[a * bins + local + 1].Extend(t, w, inwards(1.0f - u));
-  };
+  // that its reach ends (infinitely far in) where it would enter the bin beyond (spill_at below).
   std::vector<std::vector<Cell>> local(threads, std::vector<Cell>(cells));
   const size_t quads = (n + 3) / 4, used = (quads + quad_stride - 1) / quad_stride;
+  // The axes and options as locals: the loop's stores into the cells would otherwise make the
+  // compiler reload them (all floats) for every vertex and axis. The same values, the same
+  // arithmetic.
+  struct LocalAxis {
+    ProfileAxis ax;
+    float scale;
+  };
+  std::array<LocalAxis, kMaxProfileAxes> axis_data;
+  const size_t axis_count = axes.size();
+  for (size_t a = 0; a < axis_count; ++a) {
+    axis_data[a].ax = axes[a];
+    axis_data[a].scale = static_cast<float>(bins) / (axes[a].s_max - axes[a].s_min);
+  }
+  const size_t nbins = bins, stride = quad_stride;
+  const bool nearest = nearest_only;
+  const float spill_k = spill;
+  const float* const pos = positions.data();
   ParallelFor(used, threads, [&](size_t qb, size_t qe, unsigned ti) {
     Cell* out = local[ti].data();
+    const std::array<LocalAxis, kMaxProfileAxes> la = axis_data;
+    const glm::vec4 row0 = r0, row1 = r1, row2 = r2;
+    const auto spill_at = [&](Cell* o, size_t a, size_t lb, float u, float bin_len, float t, float w) {
+      const auto inwards = [&](float frac) { return spill_k * (frac * bin_len) / (1.0f - frac); };
+      if (lb > 0 && u < 1.0f) o[a * nbins + lb - 1].Extend(t, w, inwards(u));
+      if (lb + 1 < nbins && u > 0.0f) o[a * nbins + lb + 1].Extend(t, w, inwards(1.0f - u));
+    };
     for (size_t qi = qb; qi < qe; ++qi) {
-     for (size_t i = 4 * qi * quad_stride, i_end = std::min(n, i + 4); i < i_end; ++i) {
-      const glm::vec4 p(positions[3 * i], positions[3 * i + 1], positions[3 * i + 2], 1.0f);
-      const glm::vec3 q(glm::dot(r0, p), glm::dot(r1, p), glm::dot(r2, p));
+     for (size_t i = 4 * qi * stride, i_end = std::min(n, i + 4); i < i_end; ++i) {
+      const glm::vec4 p(pos[3 * i], pos[3 * i + 1], pos[3 * i + 2], 1.0f);
+      const glm::vec3 q(glm::dot(row0, p), glm::dot(row1, p), glm::dot(row2, p));
       float best_r = 3e38f, best_t = 0, best_w = 0, best_u = 0, best_len = 0;
       size_t best = SIZE_MAX;
-      for (size_t a = 0; a < axes.size(); ++a) {
-        const ProfileAxis& ax = axes[a];
+      for (size_t a = 0; a < axis_count; ++a) {
+        const ProfileAxis& ax = la[a].ax;
         const glm::vec3 d = q - ax.origin;
         // The cheap tests first (most vertices lie outside most axes' s range); the same values
         // as computing all three then testing.
@@ -77,19 +97,19 @@ void ProfileJob::Run(unsigned threads) const {
         const float t = glm::dot(d, ax.t_dir);
         const float r = std::sqrt(t * t + w * w);
         if (r > ax.radius) continue;
-        const float scale = static_cast<float>(bins) / (ax.s_max - ax.s_min);
+        const float scale = la[a].scale;
         const float x = (s - ax.s_min) * scale, f = std::floor(x);
-        const size_t cell = a * bins + static_cast<size_t>(std::clamp(f, 0.0f, static_cast<float>(bins - 1)));
-        if (!nearest_only) {
+        const size_t cell = a * nbins + static_cast<size_t>(std::clamp(f, 0.0f, static_cast<float>(nbins - 1)));
+        if (!nearest) {
           out[cell].Add(t, w);
-          if (spill > 0) spill_to_neighbours(out, a, cell - a * bins, x - f, 1.0f / scale, t, w);
+          if (spill_k > 0) spill_at(out, a, cell - a * nbins, x - f, 1.0f / scale, t, w);
         } else if (r < best_r) {
           best_r = r; best = cell; best_t = t; best_w = w; best_u = x - f; best_len = 1.0f / scale;
         }
       }
-      if (nearest_only && best != SIZE_MAX) {
+      if (nearest && best != SIZE_MAX) {
         out[best].Add(best_t, best_w);
-        if (spill > 0) spill_to_neighbours(out, best / bins, best % bins, best_u, best_len, best_t, best_w);
+        if (spill_k > 0) spill_at(out, best / nbins, best % nbins, best_u, best_len, best_t, best_w);
       }
      }
     }

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "tests/vulkan_test.h"
 #include "tools/bench/landmark_accuracy.h"
@@ -143,6 +144,33 @@ TEST(LandmarkFinder, BadMeshesAreClearErrors) {
   g = synth::GenerateHand(p);
   g.mesh.indices[5] = static_cast<uint32_t>(g.mesh.positions.size());
   EXPECT_THROW(finder.Find(g.mesh.positions, g.mesh.indices, {}), HandError);
+}
+
+// The input checks run over ranges in parallel: with a problem in the first range and another in
+// the last, the message names the first, as one loop would.
+TEST(LandmarkFinder, BadMeshErrorsNameTheFirstProblem) {
+  LandmarkFinder finder(nullptr);
+  synth::HandParams p = bench::VariedHand(0, 60'000, 1);
+  auto g = synth::GenerateHand(p);
+  const size_t n = g.mesh.positions.size() / 3;
+  ASSERT_GT(g.mesh.positions.size(), size_t{2} << 16);  // more than one range
+  g.mesh.positions[31] = std::nanf("");
+  g.mesh.positions.back() = std::numeric_limits<float>::infinity();
+  try {
+    finder.Find(g.mesh.positions, g.mesh.indices, {});
+    FAIL();
+  } catch (const HandError& e) {
+    EXPECT_EQ(std::string(e.what()), "vertex 10 has a non-finite coordinate");
+  }
+  g = synth::GenerateHand(p);
+  g.mesh.indices[5] = static_cast<uint32_t>(n + 7);
+  g.mesh.indices.back() = static_cast<uint32_t>(n + 3);
+  try {
+    finder.Find(g.mesh.positions, g.mesh.indices, {});
+    FAIL();
+  } catch (const HandError& e) {
+    EXPECT_EQ(std::string(e.what()), "a triangle references vertex " + std::to_string(n + 7) + " beyond the mesh");
+  }
 }
 
 TEST_F(VulkanTest, PaperModeFindsTheFingertipsOfASpreadHandWithoutForearm) {
