@@ -2,7 +2,9 @@
 // Debian's `draco_encoder -cl 7 -qp 14` on the same PLY, interleaved in the same run, each a
 // process of its own: wall time (median) and peak RSS (wait4's ru_maxrss), the rig's stage times
 // from its report, and the model's size against draco_encoder's for positions + normals.
-//   bench_scan [--sizes 1,5] [--repeat 3] [--target-vertices 100000] [--keep DIR]
+//   bench_scan [--sizes 1,5] [--repeat 3] [--target-vertices 100000] [--keep DIR] [--baseline-handrig BIN]
+// --baseline-handrig adds the landmarks row of another handrig binary (an earlier build), its runs
+// interleaved with the others', for a before/after in one run.
 // Sizes are millions of vertices of `handrig generate` scans (seed 7, paper frame).
 #include <fcntl.h>
 #include <spawn.h>
@@ -98,12 +100,13 @@ int main(int argc, char** argv) {
   int repeat = 3;
   size_t target_vertices = 100000;
   bool verbose = false;
-  std::string keep, handrig = HANDRIG_BIN_PATH, draco = "draco_encoder";
+  std::string keep, handrig = HANDRIG_BIN_PATH, draco = "draco_encoder", baseline;
   app.add_option("--sizes", sizes, "scan sizes, millions of vertices")->delimiter(',')->check(CLI::Range(0.05, 5.0));
   app.add_option("--repeat", repeat, "runs of each command (the median is shown)")->check(CLI::Range(1, 50));
   app.add_option("--target-vertices", target_vertices, "playback copy of the `rig -o --target-vertices` row");
   app.add_option("--keep", keep, "work folder to keep (default: a temporary one, removed)");
   app.add_option("--handrig", handrig, "the handrig binary");
+  app.add_option("--baseline-handrig", baseline, "also time the landmarks of this handrig binary (an earlier build), interleaved");
   app.add_option("--draco-encoder", draco, "the draco_encoder binary");
   app.add_flag("-v", verbose, "show the commands' output");
   CLI11_PARSE(app, argc, argv);
@@ -131,13 +134,16 @@ int main(int argc, char** argv) {
     const std::string target = std::to_string(target_vertices);
     // Each command's runs interleaved with the others', so load on the machine falls on all alike.
     std::map<std::string, Cell> cells;
-    const std::vector<std::pair<std::string, std::vector<std::string>>> commands = {
+    std::vector<std::pair<std::string, std::vector<std::string>>> commands = {
         {"draco", {draco, "-i", scan.string(), "-o", (dir / "scan.drc").string(), "-cl", "7", "-qp", "14"}},
         {"draco_normals", {draco, "-i", with_normals.string(), "-o", (dir / "normals.drc").string(), "-cl", "7", "-qp", "14"}},
         {"landmarks", {handrig, "-q", "rig", scan.string(), "--report", report}},
         {"model", {handrig, "-q", "rig", scan.string(), "-o", model, "--report", report}},
         {"model_playback", {handrig, "-q", "rig", scan.string(), "-o", model, "--report", report, "--target-vertices", target}},
     };
+    if (!baseline.empty()) {
+      commands.insert(commands.begin() + 3, {"landmarks_baseline", {baseline, "-q", "rig", scan.string(), "--report", report}});
+    }
     for (int r = 0; r < repeat; ++r) {
       for (const auto& [name, args] : commands) {
         const ProcessRun run = Run(args, verbose);
@@ -147,7 +153,7 @@ int main(int argc, char** argv) {
         }
         Cell& cell = cells[name];
         ProcessRun counted = run;
-        if (args[0] == handrig) {
+        if (args[0] == handrig || args[0] == baseline) {
           // handrig resets the kernel's high-water mark between its stages (its report's
           // peak_rss_mb), which also resets what wait4 sees: the peak is the largest stage's.
           cell.report = json::parse(std::ifstream(report));
@@ -176,6 +182,7 @@ int main(int argc, char** argv) {
                   draco_mb, Median(c.wall) / draco_s);
     };
     row("landmarks only (`rig --report`)", cells["landmarks"]);
+    if (!baseline.empty()) row("landmarks only, baseline binary", cells["landmarks_baseline"]);
     row("`rig -o --report`", cells["model"]);
     row(("`rig -o --report --target-vertices " + target + "`").c_str(), cells["model_playback"]);
     stages << "| " << label << " | ";
