@@ -3,15 +3,23 @@ add_subdirectory(synth)
 add_subdirectory(figures)
 add_subdirectory(testhands)
 
+# One scan through load -> landmarks -> report, figures and model, and the --device choice: shared
+# by the handrig command and the Python module (tools/python).
+add_library(handrig_rig_pipeline STATIC
+  handrig/device.cpp
+  handrig/peak_memory.cpp
+  handrig/rig_pipeline.cpp)
+target_include_directories(handrig_rig_pipeline PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(handrig_rig_pipeline
+  PUBLIC handrig_engine handrig_compute handrig_rig handrig_io_mesh handrig_io_gltf CLI11::CLI11
+  PRIVATE handrig_io_report handrig_figures spdlog::spdlog nlohmann_json::nlohmann_json)
+
 add_executable(handrig
   handrig/main.cpp
   handrig/cmd_devices.cpp
   handrig/cmd_generate.cpp
-  handrig/cmd_rig.cpp
-  handrig/device.cpp
-  handrig/peak_memory.cpp
-  handrig/rig_pipeline.cpp)
-target_link_libraries(handrig PRIVATE handrig_engine CLI11::CLI11 spdlog::spdlog)
+  handrig/cmd_rig.cpp)
+target_link_libraries(handrig PRIVATE handrig_rig_pipeline handrig_engine CLI11::CLI11 spdlog::spdlog)
 target_link_libraries(handrig PRIVATE handrig_synth handrig_io_report handrig_io_mesh handrig_compute)
 add_subdirectory(sim)
 target_sources(handrig PRIVATE handrig/cmd_sim.cpp handrig/cmd_can_decode.cpp handrig/cmd_can_capacity.cpp)

@@ -48,25 +48,9 @@ io::LandmarksReport MakeReport(const LoadedScan& scan, const RigRequest& request
   nlohmann::json device_ms = nlohmann::json::object();
   for (const auto& [name, ms] : d.device_ms) device_ms[name] = ms;
   extras["device_ms"] = device_ms;
-  // Which joints came from the Finger boundary's extrema, which from the webs (finger MCPs), which
-  // from anatomical proportions.
   nlohmann::json sources = nlohmann::json::object();
-  sources["wrist"] = d.wrist_from_proportions ? "proportions" : "cross-section";
-  for (int f = 0; f < kFingerCount; ++f) {
-    const int first = FingerFirstJoint(static_cast<Finger>(f));
-    const auto& from = d.fingers[f].from_profile;
-    if (f == 0) {
-      sources[std::string(kJointNames[first])] = "proportions";
-      sources[std::string(kJointNames[first + 1])] = from[1] ? "finger boundary" : "proportions";
-      sources[std::string(kJointNames[first + 2])] = from[2] ? "finger boundary" : "proportions";
-    } else {
-      sources[std::string(kJointNames[first])] = "proportions";
-      sources[std::string(kJointNames[first + 1])] = d.fingers[f].mcp_from_webs >= 0.5 ? "webs" : "proportions";
-      sources[std::string(kJointNames[first + 2])] = from[1] ? "finger boundary" : "proportions";
-      sources[std::string(kJointNames[first + 3])] = from[2] ? "finger boundary" : "proportions";
-    }
-    sources[std::string(kJointNames[FingerTipJoint(static_cast<Finger>(f))])] = "surface";
-  }
+  const std::array<const char*, kJointCount> from = JointSources(d);
+  for (int j = 0; j < kJointCount; ++j) sources[std::string(kJointNames[j])] = from[j];
   extras["joint_sources"] = sources;
   // One standard deviation per joint that its source allows (docs/method.md), mm.
   nlohmann::json uncertainty = nlohmann::json::object();
@@ -84,6 +68,27 @@ std::string PlaybackPath(const std::string& model) {
   return (p.parent_path() / (stem + ".playback.glb")).string();
 }
 }  // namespace
+
+std::array<const char*, kJointCount> JointSources(const LandmarkDiagnostics& d) {
+  std::array<const char*, kJointCount> sources{};
+  sources[0] = d.wrist_from_proportions ? "proportions" : "cross-section";
+  for (int f = 0; f < kFingerCount; ++f) {
+    const int first = FingerFirstJoint(static_cast<Finger>(f));
+    const auto& from = d.fingers[f].from_profile;
+    if (f == 0) {
+      sources[first] = "proportions";
+      sources[first + 1] = from[1] ? "finger boundary" : "proportions";
+      sources[first + 2] = from[2] ? "finger boundary" : "proportions";
+    } else {
+      sources[first] = "proportions";
+      sources[first + 1] = d.fingers[f].mcp_from_webs >= 0.5 ? "webs" : "proportions";
+      sources[first + 2] = from[1] ? "finger boundary" : "proportions";
+      sources[first + 3] = from[2] ? "finger boundary" : "proportions";
+    }
+    sources[FingerTipJoint(static_cast<Finger>(f))] = "surface";
+  }
+  return sources;
+}
 
 LoadedScan LoadScan(const std::string& path) {
   const auto t0 = std::chrono::steady_clock::now();

@@ -2,6 +2,7 @@
 // `handrig rig` (one scan) and `handrig batch` (many, pipelined).
 #pragma once
 
+#include <array>
 #include <map>
 #include <memory>
 #include <optional>
@@ -57,6 +58,11 @@ struct RigWork {
   RigResult result;                      // landmarks, timings and figures so far
   std::optional<RiggedHand> rigged;      // the rig, when a model was asked for
 };
+
+// Where each joint came from, indexed by Joint: "cross-section" or "proportions" (wrist),
+// "finger boundary" (the Finger boundary's extrema), "webs" (finger MCPs), "proportions"
+// (anatomical proportions) or "surface" (tips). The report's and the model's joint_sources.
+std::array<const char*, kJointCount> JointSources(const LandmarkDiagnostics& diagnostics);
 
 // Loads and validates the scan; throws io::FormatError or HandError (no triangles).
 LoadedScan LoadScan(const std::string& path);
