@@ -13,6 +13,7 @@ option(HANDRIG_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSaniti
 option(HANDRIG_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 option(HANDRIG_BUILD_TESTS "Build the test suite" ON)
 option(HANDRIG_BUILD_BENCHMARKS "Build the benchmarks" ON)
+option(HANDRIG_BUILD_PYTHON "Build the Python module (tools/python) where pybind11 is found" ON)
 
 if(HANDRIG_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
@@ -33,6 +34,27 @@ find_package(spdlog REQUIRED)
 find_package(meshoptimizer REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+
+# The Python module (tools/python): Debian's pybind11 (python3-pybind11) and NumPy are installed
+# for Debian's /usr/bin/python3, which a pyenv or venv python3 earlier on PATH may not see; pass
+# -DPython_EXECUTABLE=... for another. Not under the sanitizers: a Python process does not load
+# the ASan runtime first.
+if(HANDRIG_BUILD_PYTHON AND NOT HANDRIG_SANITIZE)
+  if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python_EXECUTABLE /usr/bin/python3)
+  endif()
+  find_package(Python 3 COMPONENTS Interpreter Development.Module)
+  if(Python_FOUND)
+    find_package(pybind11 CONFIG QUIET)
+  endif()
+  if(pybind11_FOUND)
+    # The module is a shared object, so the static libraries it links must be position-independent.
+    set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+    set(HANDRIG_PYTHON ON)
+  else()
+    message(STATUS "handrig: no pybind11 for ${Python_EXECUTABLE} (apt install python3-pybind11): the Python module is not built")
+  endif()
+endif()
 
 # Debian's draco package exports plain "draco::draco"; its scene headers need Eigen.
 if(TARGET draco::draco)

@@ -94,3 +94,7 @@ if(HANDRIG_BUILD_BENCHMARKS)
   add_executable(bench_draco_parts bench/bench_draco_parts.cpp handrig/peak_memory.cpp)
   target_link_libraries(bench_draco_parts PRIVATE handrig_io_gltf CLI11::CLI11)
 endif()
+if(HANDRIG_PYTHON)
+  # The Python module over the rig pipeline (README: Python).
+  add_subdirectory(python)
+endif()

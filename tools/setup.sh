@@ -35,6 +35,8 @@ packages+=(user-mode-linux kmod)
 packages+=(slurmctld slurmd slurm-client munge parallel)
 # Text in the figures' PNGs (cairo's "sans" face).
 packages+=(fonts-dejavu-core)
+# The Python module (tools/python, README "Python"): pybind11, NumPy and pytest for Debian's python3.
+packages+=(python3-dev python3-pybind11 python3-numpy python3-pytest)
 # Node.js may come from outside Debian (e.g. NodeSource): only ask apt when it is missing.
 command -v npm >/dev/null 2>&1 || packages+=(nodejs npm)
 # Client acceptance tests (tests/web): headless Chromium from Debian, driven by playwright-core.
