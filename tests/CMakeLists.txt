@@ -116,6 +116,17 @@ handrig_test(bvh_take_test SOURCES bvh_take_test.cpp LIBS handrig_io_bvh handrig
 # Blender acceptance (label `blender`: Debian's blender, installed by tools/setup.sh --with-blender; skips without).
 handrig_test(blender_test SOURCES blender_test.cpp LIBS handrig_play handrig_io_gltf nlohmann_json::nlohmann_json LABELS blender)
 target_compile_definitions(blender_test PRIVATE HANDRIG_BUILD_DIR="${CMAKE_BINARY_DIR}")
+# The Python module (label `python`: tests/python, pytest against build/python and an installed
+# prefix; skips, saying why, without pybind11 or pytest, fails instead under HANDRIG_REQUIRE_PYTHON=1).
+set(HANDRIG_TEST_PYTHON "${Python_EXECUTABLE}")
+if(NOT HANDRIG_TEST_PYTHON)
+  set(HANDRIG_TEST_PYTHON python3)
+endif()
+add_test(NAME python_bindings
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/python/run_pytest.sh ${HANDRIG_TEST_PYTHON} ${CMAKE_BINARY_DIR}/python
+                 $<TARGET_FILE:handrig> ${CMAKE_BINARY_DIR})
+set_tests_properties(python_bindings PROPERTIES LABELS python SKIP_RETURN_CODE 77
+                     ENVIRONMENT "HANDRIG_VALIDATION=1;HANDRIG_PIPELINE_CACHE=${CMAKE_BINARY_DIR}/test-pipeline-cache.bin")
 # Client acceptance (tests/web: npm tools + Debian's Chromium, installed by tools/setup.sh --with-web).
 find_program(HANDRIG_NODE_EXECUTABLE node)
 handrig_test(gltf_web_test SOURCES gltf_web_test.cpp LIBS handrig_io_gltf nlohmann_json::nlohmann_json LABELS web)
