@@ -37,9 +37,9 @@ pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 
 # The Python module (tools/python): Debian's pybind11 (python3-pybind11) and NumPy are installed
 # for Debian's /usr/bin/python3, which a pyenv or venv python3 earlier on PATH may not see; pass
-# -DPython_EXECUTABLE=... for another. Not under the sanitizers: a Python process does not load
-# the ASan runtime first.
-if(HANDRIG_BUILD_PYTHON AND NOT HANDRIG_SANITIZE)
+# -DPython_EXECUTABLE=... for another. Not under the sanitizers (a Python process does not load
+# the ASan runtime first) nor in the fuzzers' build (tools/fuzz.sh), which need no module.
+if(HANDRIG_BUILD_PYTHON AND NOT HANDRIG_SANITIZE AND NOT HANDRIG_FUZZ)
   if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
     set(Python_EXECUTABLE /usr/bin/python3)
   endif()
