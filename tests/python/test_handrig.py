@@ -6,6 +6,7 @@ import os
 import pathlib
 import subprocess
 import sys
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 import pytest
@@ -71,6 +72,18 @@ def test_arrays_of_other_dtypes_a_path_and_a_dict_give_the_same_landmarks(scan):
     d = handrig.find_landmarks(np.asfortranarray(m["positions"]), m["triangles"].astype(np.int32))
     for other in (b, c, d):
         np.testing.assert_array_equal(other["joint_positions"], a["joint_positions"])
+
+
+def test_calls_from_threads_share_a_device_and_agree(scan):
+    m = handrig.load_mesh(scan["ply"])
+    with ThreadPoolExecutor(3) as pool:  # the GIL is released during the work; one call at a time per device
+        results = list(pool.map(lambda dev: handrig.find_landmarks(m, device=dev), ["auto", "cpu", "auto", "cpu"]))
+    cli = np.array(list(scan["report"]["joints"].values()))
+    for r in results[0::2]:  # on the CLI's device: the CLI's joints
+        assert r["device"] == scan["report"]["device"]
+        np.testing.assert_array_equal(r["joint_positions"], cli)
+    assert results[1]["device"] == results[3]["device"] == "cpu"
+    np.testing.assert_array_equal(results[1]["joint_positions"], results[3]["joint_positions"])
 
 
 def test_keypoints_in_the_21_order(scan):

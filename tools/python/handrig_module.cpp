@@ -12,6 +12,9 @@
 #include <cstring>
 #include <filesystem>
 #include <limits>
+#include <map>
+#include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -164,11 +167,49 @@ KeypointConvention KeypointArg(const std::string& keypoints) {
   return *k;
 }
 
-// The device the CLI's --device picks: "auto", "cpu" (the CPU references), an index or a name part.
-std::unique_ptr<engine::Context> OpenDevice(const std::string& device) {
-  cli::Globals globals;
-  globals.device = device;
-  return cli::OpenDevice(globals);
+// The device the CLI's --device picks ("auto", "cpu" for the CPU references, an index or a name
+// part) and a finder on it, opened on first use and kept: opening lavapipe and its pipelines
+// costs about 100 ms a call. Closed at interpreter exit (atexit), while Python and the Vulkan
+// loader are still whole. One call at a time per device (the finder is not reentrant).
+struct Device {
+  std::unique_ptr<engine::Context> ctx;
+  std::unique_ptr<LandmarkFinder> finder;
+  std::mutex busy;
+};
+
+std::mutex devices_mutex;
+std::map<std::string, std::unique_ptr<Device>> devices;
+
+Device& OpenDevice(const std::string& device) {
+  std::lock_guard lock(devices_mutex);
+  std::unique_ptr<Device>& d = devices[device];
+  if (!d) {
+    cli::Globals globals;
+    globals.device = device;
+    auto opened = std::make_unique<Device>();
+    opened->ctx = cli::OpenDevice(globals);  // throws VulkanError: nothing kept
+    opened->finder = std::make_unique<LandmarkFinder>(opened->ctx.get());
+    d = std::move(opened);
+  }
+  return *d;
+}
+
+void CloseDevices() {
+  std::lock_guard lock(devices_mutex);
+  for (auto& [name, d] : devices) {
+    if (!d) continue;
+    std::lock_guard wait(d->busy);  // a call in flight (a daemon thread's) ends first
+    d->finder.reset();              // its pipelines before their device
+    d->ctx.reset();
+  }
+  devices.clear();
+}
+
+// What the validation layers (HANDRIG_VALIDATION=1) said during one call: the messages after `since`.
+std::vector<std::string> ValidationSince(const Device& d, size_t since) {
+  if (!d.ctx) return {};
+  const std::vector<std::string> all = d.ctx->validation_messages();
+  return {all.begin() + std::ptrdiff_t(std::min(since, all.size())), all.end()};
 }
 
 py::dict LandmarksDict(const LandmarkResult& result, KeypointConvention keypoints) {
@@ -249,10 +290,11 @@ py::dict FindLandmarks(const py::object& mesh, const py::object& triangles, cons
   std::vector<std::string> validation;
   {
     py::gil_scoped_release release;
-    auto ctx = OpenDevice(device);
-    LandmarkFinder finder(ctx.get());
-    result = finder.Find(scan.mesh.positions, scan.mesh.indices, options);
-    if (ctx) validation = ctx->validation_messages();
+    Device& d = OpenDevice(device);
+    std::lock_guard lock(d.busy);
+    const size_t before = d.ctx ? d.ctx->validation_messages().size() : 0;
+    result = d.finder->Find(scan.mesh.positions, scan.mesh.indices, options);
+    validation = ValidationSince(d, before);
   }
   py::dict out = LandmarksDict(result, convention);
   out["validation_messages"] = validation;  // under HANDRIG_VALIDATION=1: what the layers said (the tests want none)
@@ -283,10 +325,11 @@ py::dict Rig(const py::object& mesh, const py::object& output, const py::object&
   std::vector<std::string> validation;
   {
     py::gil_scoped_release release;
-    auto ctx = OpenDevice(device);
-    LandmarkFinder finder(ctx.get());
-    result = cli::RigLoadedScan(scan, request, ctx.get(), finder);
-    if (ctx) validation = ctx->validation_messages();
+    Device& d = OpenDevice(device);
+    std::lock_guard lock(d.busy);
+    const size_t before = d.ctx ? d.ctx->validation_messages().size() : 0;
+    result = cli::RigLoadedScan(scan, request, d.ctx.get(), *d.finder);
+    validation = ValidationSince(d, before);
   }
   py::dict out;
   out["validation_messages"] = validation;
@@ -392,6 +435,10 @@ PYBIND11_MODULE(handrig, m) {
   m.attr("__version__") = HANDRIG_VERSION;
   // The library's progress lines are the CLI's; a Python caller gets the results instead.
   spdlog::set_level(spdlog::level::warn);
+  py::module_::import("atexit").attr("register")(py::cpp_function([] {
+    py::gil_scoped_release release;  // a call still running on another thread finishes first
+    CloseDevices();
+  }));
 
   // The C++ errors, by kind; each carries the C++ message.
   py::register_exception<handrig::io::FormatError>(m, "FormatError", PyExc_ValueError);
