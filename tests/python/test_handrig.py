@@ -139,7 +139,7 @@ def test_rig_without_draco_keeps_the_skin(scan, tmp_path):
     assert plain["extras"]["source"] == "scan-7" and plain["name"] == "scan-7"
 
 
-def sphere(n=40, radius=50.0):
+def sphere(n=80, radius=50.0):
     """A UV sphere (radius in mm): a closed surface that is no hand."""
     theta, phi = np.meshgrid(np.linspace(0.05, np.pi - 0.05, n), np.linspace(0, 2 * np.pi, n, endpoint=False),
                              indexing="ij")
@@ -183,13 +183,15 @@ def test_errors_are_exceptions_with_the_cpp_message(scan, tmp_path):
         handrig.find_landmarks(p)
     with pytest.raises(handrig.HandError, match="no triangles"):
         handrig.find_landmarks(p, np.zeros((0, 3), np.uint32))
-    with pytest.raises(handrig.HandError):
+    with pytest.raises(handrig.HandError, match="does not look like a hand"):
         handrig.find_landmarks(*sphere())
+    with pytest.raises(handrig.HandError, match="at least 2000"):
+        handrig.find_landmarks(*sphere(20))
     with pytest.raises(handrig.ModelError, match="hand.ply"):
         handrig.read_model(scan["ply"])
     with pytest.raises(ValueError, match="mode=\"fast\" is unknown: expected one of default, paper"):
         handrig.find_landmarks(m, mode="fast")
-    with pytest.raises(handrig.DeviceError, match="no-such-device"):
+    with pytest.raises(handrig.DeviceError, match="no Vulkan device matches 'no-such-device'"):
         handrig.find_landmarks(m, device="no-such-device")
     with pytest.raises(OSError, match="no-such-folder"):
         handrig.rig(m, tmp_path / "no-such-folder" / "hand.glb", device="cpu")

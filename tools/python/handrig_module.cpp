@@ -118,16 +118,22 @@ cli::LoadedScan ScanArg(const py::object& mesh, const py::object& triangles, con
   scan.read.format = format;
   const auto pf = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(p);
   scan.mesh.positions.assign(pf.data(), pf.data() + pf.size());
-  const auto ti = py::array_t<int64_t, py::array::c_style | py::array::forcecast>::ensure(t);
-  scan.mesh.indices.resize(size_t(ti.size()));
-  const int64_t* idx = ti.data();
-  for (size_t i = 0; i < scan.mesh.indices.size(); ++i) {
-    // uint64 values past int64's range wrap negative in the cast: refused here as well.
-    if (idx[i] < 0 || idx[i] > int64_t(std::numeric_limits<uint32_t>::max())) {
-      throw py::value_error("triangles: index " + std::to_string(idx[i]) + " in triangle " + std::to_string(i / 3) +
-                            " is not a vertex index");
+  if (t.dtype().is(py::dtype::of<uint32_t>())) {
+    // load_mesh's own: copied as they are (ValidateMesh checks the range).
+    const auto tu = py::array_t<uint32_t, py::array::c_style | py::array::forcecast>::ensure(t);
+    scan.mesh.indices.assign(tu.data(), tu.data() + tu.size());
+  } else {
+    const auto ti = py::array_t<int64_t, py::array::c_style | py::array::forcecast>::ensure(t);
+    scan.mesh.indices.resize(size_t(ti.size()));
+    const int64_t* idx = ti.data();
+    for (size_t i = 0; i < scan.mesh.indices.size(); ++i) {
+      // uint64 values past int64's range wrap negative in the cast: refused here as well.
+      if (idx[i] < 0 || idx[i] > int64_t(std::numeric_limits<uint32_t>::max())) {
+        throw py::value_error("triangles: index " + std::to_string(idx[i]) + " in triangle " + std::to_string(i / 3) +
+                              " is not a vertex index");
+      }
+      scan.mesh.indices[i] = uint32_t(idx[i]);
     }
-    scan.mesh.indices[i] = uint32_t(idx[i]);
   }
   scan.read.file_vertex_count = scan.mesh.vertex_count();
   scan.read.file_face_count = scan.mesh.triangle_count();
@@ -187,7 +193,15 @@ Device& OpenDevice(const std::string& device) {
     cli::Globals globals;
     globals.device = device;
     auto opened = std::make_unique<Device>();
-    opened->ctx = cli::OpenDevice(globals);  // throws VulkanError: nothing kept
+    try {
+      opened->ctx = cli::OpenDevice(globals);  // nothing kept when it throws
+    } catch (const engine::VulkanError& e) {
+      // The CLI's advice in Python's words.
+      std::string message = e.what();
+      const std::string cli_hint = "(or run with --device cpu)";
+      if (const size_t at = message.rfind(cli_hint); at != std::string::npos) message.replace(at, cli_hint.size(), "(or pass device='cpu')");
+      throw engine::VulkanError(message);
+    }
     opened->finder = std::make_unique<LandmarkFinder>(opened->ctx.get());
     d = std::move(opened);
   }
