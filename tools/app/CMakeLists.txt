@@ -1,7 +1,7 @@
 # The application: what the handrig subcommands do, as one library that the command
-# (tools/handrig: options only), the tests and the benchmarks link. One scan through the rig
-# (rig_pipeline) and folders of them (batch, batch_inputs); the live session (play_source,
-# play_session) that play and serve --source share; the device choice.
+# (tools/handrig: options only), the Python module (tools/python), the tests and the benchmarks
+# link. One scan through the rig (rig_pipeline) and folders of them (batch, batch_inputs); the
+# live session (play_source, play_session) that play and serve --source share; the device choice.
 find_package(OpenSSL REQUIRED)
 add_library(handrig_app STATIC
   landmark_options.cpp
