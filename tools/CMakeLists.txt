@@ -77,3 +77,7 @@ if(HANDRIG_BUILD_BENCHMARKS)
   add_executable(bench_draco_parts bench/bench_draco_parts.cpp)
   target_link_libraries(bench_draco_parts PRIVATE handrig_app handrig_io_gltf CLI11::CLI11)
 endif()
+if(HANDRIG_PYTHON)
+  # The Python module over handrig_app's rig pipeline (README: Python).
+  add_subdirectory(python)
+endif()
