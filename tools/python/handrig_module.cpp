@@ -224,6 +224,19 @@ std::vector<std::string> ValidationSince(const Device& d, size_t since) {
   return {all.begin() + std::ptrdiff_t(std::min(since, all.size())), all.end()};
 }
 
+// `run(device)` without the GIL, one call at a time per device; what the validation layers said
+// during it into `validation`.
+template <class F>
+auto OnDevice(const std::string& device, std::vector<std::string>* validation, F&& run) {
+  py::gil_scoped_release release;
+  Device& d = OpenDevice(device);
+  std::lock_guard lock(d.busy);
+  const size_t before = d.ctx ? d.ctx->validation_messages().size() : 0;
+  auto result = run(d);
+  *validation = ValidationSince(d, before);
+  return result;
+}
+
 py::dict LandmarksDict(const LandmarkResult& result, KeypointConvention keypoints) {
   const HandLandmarks& l = result.landmarks;
   const LandmarkDiagnostics& d = result.diagnostics;
@@ -298,16 +311,10 @@ py::dict FindLandmarks(const py::object& mesh, const py::object& triangles, cons
   const LandmarkOptions options = LandmarkArgs(mode, frame, units, hand);
   const KeypointConvention convention = KeypointArg(keypoints);
   const app::LoadedScan scan = ScanArg(mesh, triangles, py::none());
-  LandmarkResult result;
   std::vector<std::string> validation;
-  {
-    py::gil_scoped_release release;
-    Device& d = OpenDevice(device);
-    std::lock_guard lock(d.busy);
-    const size_t before = d.ctx ? d.ctx->validation_messages().size() : 0;
-    result = d.finder->Find(scan.mesh.positions, scan.mesh.indices, options);
-    validation = ValidationSince(d, before);
-  }
+  const LandmarkResult result = OnDevice(device, &validation, [&](Device& d) {
+    return d.finder->Find(scan.mesh.positions, scan.mesh.indices, options);
+  });
   py::dict out = LandmarksDict(result, convention);
   out["validation_messages"] = validation;  // under HANDRIG_VALIDATION=1: what the layers said (the tests want none)
   return out;
@@ -333,16 +340,10 @@ py::dict Rig(const py::object& mesh, const py::object& output, const py::object&
   if (!figures.is_none()) request.figures = PathArg(figures);
   const app::LoadedScan scan = ScanArg(mesh, triangles, name);
   request.scan = scan.path;
-  app::RigResult result;
   std::vector<std::string> validation;
-  {
-    py::gil_scoped_release release;
-    Device& d = OpenDevice(device);
-    std::lock_guard lock(d.busy);
-    const size_t before = d.ctx ? d.ctx->validation_messages().size() : 0;
-    result = app::RigLoadedScan(scan, request, d.ctx.get(), *d.finder);
-    validation = ValidationSince(d, before);
-  }
+  const app::RigResult result = OnDevice(device, &validation, [&](Device& d) {
+    return app::RigLoadedScan(scan, request, d.ctx.get(), *d.finder);
+  });
   py::dict out;
   out["validation_messages"] = validation;
   out["written"] = result.written;
