@@ -395,7 +395,9 @@ TEST_F(LandmarkStages, PlausibilityRefusesATipAtTheWristAndNotesAPaperModeStep) 
       FAIL() << "a little finger with its PIP on its DIP was accepted";
     } catch (const HandError& e) {
       EXPECT_NE(std::string(e.what()).find("the little finger's PIP and DIP lie 0.30 mm apart"), std::string::npos) << e.what();
-      if (strategy == &kPaperStrategy) EXPECT_NE(std::string(e.what()).find("paper step 2.4"), std::string::npos) << e.what();
+      if (strategy == &kPaperStrategy) {
+        EXPECT_NE(std::string(e.what()).find("paper step 2.4"), std::string::npos) << e.what();
+      }
     }
   }
 }
