@@ -118,7 +118,13 @@ handrig_test(gltf_convert_test SOURCES gltf_convert_test.cpp LIBS handrig_io_glt
 handrig_test(bvh_take_test SOURCES bvh_take_test.cpp LIBS handrig_io_bvh handrig_io_gltf nlohmann_json::nlohmann_json)
 # Blender acceptance (label `blender`: Debian's blender, installed by tools/setup.sh --with-blender; skips without).
 handrig_test(blender_test SOURCES blender_test.cpp LIBS handrig_play handrig_io_gltf nlohmann_json::nlohmann_json LABELS blender)
-target_compile_definitions(blender_test PRIVATE HANDRIG_BUILD_DIR="${CMAKE_BINARY_DIR}")
+target_compile_definitions(blender_test PRIVATE HANDRIG_BUILD_DIR="${CMAKE_BINARY_DIR}"
+                                               HANDRIG_EXTERN_DRACO="$<TARGET_FILE:handrig_blender_draco>")
+add_dependencies(blender_test handrig_blender_draco)
+# libextern_draco.so (tools/blender_draco), loaded by name as Blender's add-on does; corrupt streams.
+handrig_test(blender_draco_test SOURCES blender_draco_test.cpp LIBS ${HANDRIG_DRACO_TARGET} ${CMAKE_DL_LIBS})
+target_compile_definitions(blender_draco_test PRIVATE HANDRIG_EXTERN_DRACO="$<TARGET_FILE:handrig_blender_draco>")
+add_dependencies(blender_draco_test handrig_blender_draco)
 # The Python module (label `python`: tests/python, pytest against build/python and an installed
 # prefix; skips, saying why, without pybind11 or pytest, fails instead under HANDRIG_REQUIRE_PYTHON=1).
 set(HANDRIG_TEST_PYTHON "${Python_EXECUTABLE}")

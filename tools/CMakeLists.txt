@@ -8,6 +8,8 @@ add_subdirectory(sim)
 add_subdirectory(viewer)
 add_subdirectory(serve)
 add_subdirectory(app)
+# blender_draco: libextern_draco.so, the Draco decoder Blender's glTF importer loads.
+add_subdirectory(blender_draco)
 
 add_executable(handrig
   handrig/main.cpp
