@@ -1,7 +1,10 @@
 // Acceptance in Blender (Debian's blender 3.4, headless; tools/setup.sh --with-blender): the
 // uncompressed model from `handrig rig --compression none` imports with the 25 WebXR bones and
 // skin, its take imports as an action, and the same take as BVH (`handrig convert`) imports
-// with every joint within 0.1 mm of the glTF take's at the same frames. Skips, saying why,
+// with every joint within 0.1 mm of the glTF take's at the same frames. The same model
+// Draco-compressed (the writer's defaults, as `handrig rig -o` writes it) imports through our
+// libextern_draco.so (tools/blender_draco, BLENDER_EXTERN_DRACO_LIBRARY_PATH) with the same
+// bones, skin and vertices, positions within the Draco quantisation bound. Skips, saying why,
 // where Blender is not installed (fails instead under HANDRIG_REQUIRE_BLENDER=1). The rendered
 // frame lands in build/test-artifacts/.
 #include <gtest/gtest.h>
@@ -90,7 +93,7 @@ TEST(Blender, ImportsTheModelItsTakeAndTheBvhTake) {
   fs::create_directories(dir);
   const fs::path artifacts = fs::path(HANDRIG_BUILD_DIR) / "test-artifacts";
   fs::create_directories(artifacts);
-  const fs::path scan = dir / "hand.ply", model_path = dir / "hand.glb", take_path = dir / "take.glb",
+  const fs::path scan = dir / "hand.ply", model_path = dir / "hand.glb", draco_path = dir / "hand-draco.glb", take_path = dir / "take.glb",
                  bvh_path = dir / "take.bvh", expected_path = dir / "expected.json", out_path = dir / "blender.json",
                  render = artifacts / "blender-take.png";
   fs::remove(render);
@@ -99,6 +102,11 @@ TEST(Blender, ImportsTheModelItsTakeAndTheBvhTake) {
   r = test::RunHandrig("rig " + scan.string() + " -o " + model_path.string() + " --compression none");
   ASSERT_EQ(r.code, 0) << r.output;
   const io::HandModel model = io::ReadHandModelGlb(model_path.string());
+  // The Draco model from the same writer and defaults `rig -o` uses (no second rig run).
+  const io::GlbWriteStats draco_stats = io::WriteHandModelGlb(draco_path.string(), model);
+  ASSERT_GT(draco_stats.draco_bytes, 0u);
+  // Built with the test (tests/CMakeLists.txt): missing means a broken build, never a skip.
+  ASSERT_TRUE(fs::is_regular_file(HANDRIG_EXTERN_DRACO)) << HANDRIG_EXTERN_DRACO << " is missing (target handrig_blender_draco)";
   const io::Take take = Grasp(model, 25);
   io::WriteTakeGlb(take_path.string(), model, take, {.compress = false});
   r = test::RunHandrig("convert " + take_path.string() + " -o " + bvh_path.string());
@@ -120,10 +128,16 @@ TEST(Blender, ImportsTheModelItsTakeAndTheBvhTake) {
   }
   std::ofstream(expected_path) << expected.dump();
 
-  r = test::RunShell(blender + " -b --factory-startup --python " + std::string(HANDRIG_SOURCE_DIR) +
-                     "/tests/blender/acceptance.py -- " + model_path.string() + " " + take_path.string() + " " +
+  r = test::RunShell("BLENDER_EXTERN_DRACO_LIBRARY_PATH=" + std::string(HANDRIG_EXTERN_DRACO) + " " + blender +
+                     " -b --factory-startup --python " + std::string(HANDRIG_SOURCE_DIR) + "/tests/blender/acceptance.py -- " +
+                     model_path.string() + " " + draco_path.string() + " " + take_path.string() + " " +
                      bvh_path.string() + " " + expected_path.string() + " " + out_path.string() + " " + render.string());
   ASSERT_EQ(r.code, 0) << r.output;
+  // The add-on reports a Draco primitive it could not decode and imports it empty: say so first.
+  for (const char* refusal : {"Draco mesh compression is not available", "Draco Decoder: Unable", "Draco Decoder: Could not"}) {
+    ASSERT_EQ(r.output.find(refusal), std::string::npos) << "Blender did not decode the Draco model with " << HANDRIG_EXTERN_DRACO
+                                                         << ":\n" << r.output;
+  }
   ASSERT_TRUE(fs::exists(out_path)) << r.output;
   const json b = json::parse(std::ifstream(out_path));
   SCOPED_TRACE(b.dump(1));
@@ -146,6 +160,21 @@ TEST(Blender, ImportsTheModelItsTakeAndTheBvhTake) {
   EXPECT_GT(b["posed"]["carried_min_mm"].get<double>(), 1.0);
   EXPECT_GT(b["posed"]["others"].get<int>(), 1000);
   EXPECT_LT(b["posed"]["others_max_mm"].get<double>(), 1e-3);
+  // The Draco model, decoded by our library: the same armature, skin and extras, every vertex
+  // on an uncompressed one within the quantisation bound, a posed bone moving the same way.
+  const json& d = b["draco"];
+  EXPECT_EQ(d["bones"], b["bones"]);
+  EXPECT_EQ(d["bone_parents"], b["bone_parents"]);
+  EXPECT_LT(d["rest_error_mm"].get<double>(), 0.01);
+  EXPECT_EQ(d["vertices"].get<size_t>(), model.mesh.vertex_count());
+  EXPECT_EQ(d["vertex_groups"], b["vertex_groups"]);
+  EXPECT_EQ(d["extras"], b["extras"]);
+  ASSERT_TRUE(d["position_error_mm"].is_number()) << "the Draco model imported no vertices";
+  EXPECT_LE(d["position_error_mm"].get<double>(), 1000.0 * draco_stats.position_error_bound + 1e-4);
+  EXPECT_GT(d["posed"]["carried"].get<int>(), 100);
+  EXPECT_GT(d["posed"]["carried_min_mm"].get<double>(), 1.0);
+  EXPECT_GT(d["posed"]["others"].get<int>(), 1000);
+  EXPECT_LT(d["posed"]["others_max_mm"].get<double>(), 1e-3);
   // The glTF take: one action over the take's duration, every joint where the take puts it.
   EXPECT_EQ(b["gltf_take"]["fcurves"].get<int>(), kJointCount * (3 + 4));
   EXPECT_EQ(b["gltf_take"]["keyframes"].get<size_t>(), take.key_count());
@@ -156,6 +185,10 @@ TEST(Blender, ImportsTheModelItsTakeAndTheBvhTake) {
   EXPECT_EQ(b["bvh"]["frame_range"][1].get<double>() - b["bvh"]["frame_range"][0].get<double>(), double(take.key_count() - 1));
   EXPECT_LT(b["bvh"]["max_error_mm"].get<double>(), 0.1);
   EXPECT_GT(fs::file_size(render), 10000u);
+  std::printf("blender: Draco model (%d position bits, %zu of %zu bytes) imported through %s: vertices within %.4f mm "
+              "of the uncompressed import (bound %.4f mm)\n",
+              draco_stats.position_bits, draco_stats.draco_bytes, draco_stats.raw_bytes, HANDRIG_EXTERN_DRACO,
+              d["position_error_mm"].get<double>(), 1000.0 * draco_stats.position_error_bound);
   std::printf("blender: joints vs the take, glTF import %.5f mm, BVH import %.5f mm (%zu keys compared); a posed bone "
               "moved its %d vertices >= %.2f mm and %d others <= %.2g mm; rendered %s\n",
               b["gltf_take"]["max_error_mm"].get<double>(), b["bvh"]["max_error_mm"].get<double>(),

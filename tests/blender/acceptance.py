@@ -1,6 +1,8 @@
 # Run by tests/blender_test.cpp inside Debian's Blender, headless:
-#   blender -b --factory-startup --python tests/blender/acceptance.py -- MODEL.glb TAKE.glb TAKE.bvh EXPECTED.json OUT.json RENDER.png
-# Imports handrig's uncompressed model, its take (glTF) and the same take as BVH with Blender's
+#   BLENDER_EXTERN_DRACO_LIBRARY_PATH=build/tools/blender_draco/libextern_draco.so \
+#   blender -b --factory-startup --python tests/blender/acceptance.py -- MODEL.glb DRACO.glb TAKE.glb TAKE.bvh EXPECTED.json OUT.json RENDER.png
+# Imports handrig's uncompressed model, the same model Draco-compressed (decoded by our
+# libextern_draco.so, tools/blender_draco), its take (glTF) and the same take as BVH with Blender's
 # own importers, and writes what Blender sees to OUT.json for the C++ test to judge: bones,
 # vertex groups, extras, how a posed bone moves the skin, the take's action, and every joint's
 # position at the expected frames from the glTF and the BVH imports. Renders one frame (Cycles, CPU).
@@ -18,12 +20,13 @@ import builtins
 
 import bpy
 import io_anim_bvh.import_bvh
+import mathutils.kdtree
 from mathutils import Vector
 
 # Debian 12: Blender 3.4's BVH importer opens files with mode "rU", which Python 3.11 removed.
 io_anim_bvh.import_bvh.open = lambda path, mode="r", *a, **k: builtins.open(path, mode.replace("U", ""), *a, **k)
 
-model_path, take_path, bvh_path, expected_path, out_path, render_path = sys.argv[sys.argv.index("--") + 1:]
+model_path, draco_path, take_path, bvh_path, expected_path, out_path, render_path = sys.argv[sys.argv.index("--") + 1:]
 expected = json.load(open(expected_path))
 out = {}
 
@@ -52,41 +55,55 @@ def joint_errors(arm, frame_of_key):
     return worst
 
 
-# --- the model ---
-bpy.ops.wm.read_factory_settings(use_empty=True)
-bpy.ops.import_scene.gltf(filepath=model_path)
-arm, mesh = only("ARMATURE"), only("MESH")
-out["bones"] = [b.name for b in arm.data.bones]
-out["bone_parents"] = {b.name: (b.parent.name if b.parent else None) for b in arm.data.bones}
-out["vertices"] = len(mesh.data.vertices)
-out["vertex_groups"] = [g.name for g in mesh.vertex_groups]
-scene = bpy.context.scene
-out["extras"] = {k: (scene[k].to_dict() if hasattr(scene[k], "to_dict") else scene[k])
-                 for k in ("hand", "units", "source", "measurements_mm") if k in scene.keys()}
-rest = {name: list(to_blender(p)) for name, p in expected["rest"].items()}
-out["rest_error_mm"] = max((arm.matrix_world @ b.head_local - Vector(rest[b.name])).length * 1000.0 for b in arm.data.bones)
+# --- the model, uncompressed, then the same model Draco-compressed (through our libextern_draco.so) ---
+def import_model(path):
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    bpy.ops.import_scene.gltf(filepath=path)
+    arm, mesh = only("ARMATURE"), only("MESH")
+    report = {"bones": [b.name for b in arm.data.bones],
+              "bone_parents": {b.name: (b.parent.name if b.parent else None) for b in arm.data.bones},
+              "vertices": len(mesh.data.vertices),
+              "vertex_groups": [g.name for g in mesh.vertex_groups]}
+    scene = bpy.context.scene
+    report["extras"] = {k: (scene[k].to_dict() if hasattr(scene[k], "to_dict") else scene[k])
+                        for k in ("hand", "units", "source", "measurements_mm") if k in scene.keys()}
+    rest = {name: list(to_blender(p)) for name, p in expected["rest"].items()}
+    report["rest_error_mm"] = max((arm.matrix_world @ b.head_local - Vector(rest[b.name])).length * 1000.0
+                                  for b in arm.data.bones)
 
-# A posed bone moves the vertices it carries and leaves the others: the index finger's proximal
-# phalanx turned 40 degrees.
-bone = "index-finger-phalanx-proximal"
-chain = {bone, "index-finger-phalanx-intermediate", "index-finger-phalanx-distal", "index-finger-tip"}
-group_names = {g.index: g.name for g in mesh.vertex_groups}
-before = [mesh.matrix_world @ v.co for v in mesh.data.vertices]
-pb = arm.pose.bones[bone]
-pb.rotation_mode = "XYZ"
-pb.rotation_euler = (math.radians(40.0), 0.0, 0.0)
-bpy.context.view_layer.update()
-evaluated = mesh.evaluated_get(bpy.context.evaluated_depsgraph_get()).to_mesh()
-carried_min, others_max, carried, others = float("inf"), 0.0, 0, 0
-for v in mesh.data.vertices:
-    w = sum(g.weight for g in v.groups if group_names[g.group] in chain)
-    moved = (mesh.matrix_world @ evaluated.vertices[v.index].co - before[v.index]).length * 1000.0
-    if w >= 0.99:
-        carried_min, carried = min(carried_min, moved), carried + 1
-    elif w == 0.0 and all(not group_names[g.group].startswith("index-finger") for g in v.groups):
-        others_max, others = max(others_max, moved), others + 1
-out["posed"] = {"bone": bone, "carried": carried, "carried_min_mm": carried_min, "others": others, "others_max_mm": others_max}
-pb.rotation_euler = (0.0, 0.0, 0.0)
+    # A posed bone moves the vertices it carries and leaves the others: the index finger's proximal
+    # phalanx turned 40 degrees.
+    bone = "index-finger-phalanx-proximal"
+    chain = {bone, "index-finger-phalanx-intermediate", "index-finger-phalanx-distal", "index-finger-tip"}
+    group_names = {g.index: g.name for g in mesh.vertex_groups}
+    before = [mesh.matrix_world @ v.co for v in mesh.data.vertices]
+    pb = arm.pose.bones[bone]
+    pb.rotation_mode = "XYZ"
+    pb.rotation_euler = (math.radians(40.0), 0.0, 0.0)
+    bpy.context.view_layer.update()
+    evaluated = mesh.evaluated_get(bpy.context.evaluated_depsgraph_get()).to_mesh()
+    carried_min, others_max, carried, others = float("inf"), 0.0, 0, 0
+    for v in mesh.data.vertices:
+        w = sum(g.weight for g in v.groups if group_names[g.group] in chain)
+        moved = (mesh.matrix_world @ evaluated.vertices[v.index].co - before[v.index]).length * 1000.0
+        if w >= 0.99:
+            carried_min, carried = min(carried_min, moved), carried + 1
+        elif w == 0.0 and all(not group_names[g.group].startswith("index-finger") for g in v.groups):
+            others_max, others = max(others_max, moved), others + 1
+    report["posed"] = {"bone": bone, "carried": carried, "carried_min_mm": carried_min if carried else None, "others": others,
+                       "others_max_mm": others_max}
+    pb.rotation_euler = (0.0, 0.0, 0.0)
+    return report, before
+
+
+out, rest_positions = import_model(model_path)
+out["draco"], draco_positions = import_model(draco_path)
+# Each Draco-imported vertex against the nearest uncompressed one (Draco may reorder vertices).
+tree = mathutils.kdtree.KDTree(len(rest_positions))
+for i, p in enumerate(rest_positions):
+    tree.insert(p, i)
+tree.balance()
+out["draco"]["position_error_mm"] = max(tree.find(p)[2] for p in draco_positions) * 1000.0 if draco_positions else None
 
 # --- the take as glTF: its action, and the joints at the keys' times ---
 bpy.ops.wm.read_factory_settings(use_empty=True)
