@@ -1,7 +1,7 @@
 // tools/blender_draco (libextern_draco.so, the decoder Blender's glTF add-on loads): loaded by
 // path with dlopen and called by name as the add-on's ctypes does, on a Draco stream our test
 // encodes (a 20 x 20 grid with a JOINTS-like uint8 attribute) and on corrupt streams, which must
-// fail rather than crash.
+// fail rather than crash; its encoder (Blender's export) round trip through its decoder.
 #include <gtest/gtest.h>
 
 #include <dlfcn.h>
@@ -32,6 +32,17 @@ struct Lib {
   bool (*read_indices)(void*, size_t) = nullptr;
   size_t (*indices_bytes)(void*) = nullptr;
   void (*copy_indices)(void*, void*) = nullptr;
+  void* (*encoder_create)(uint32_t) = nullptr;
+  void (*encoder_release)(void*) = nullptr;
+  void (*set_level)(void*, uint32_t) = nullptr;
+  void (*set_bits)(void*, uint32_t, uint32_t, uint32_t, uint32_t, uint32_t) = nullptr;
+  void (*set_indices)(void*, size_t, uint32_t, const void*) = nullptr;
+  uint32_t (*set_attribute)(void*, const char*, size_t, const char*, const void*) = nullptr;
+  bool (*encode)(void*, uint8_t) = nullptr;
+  uint32_t (*encoded_vertices)(void*) = nullptr;
+  uint32_t (*encoded_indices)(void*) = nullptr;
+  uint64_t (*encoded_bytes)(void*) = nullptr;
+  void (*encoder_copy)(void*, void*) = nullptr;
 };
 
 template <typename F>
@@ -57,6 +68,17 @@ class ExternDraco : public ::testing::Test {
     Resolve(lib_.handle, "decoderReadIndices", lib_.read_indices);
     Resolve(lib_.handle, "decoderGetIndicesByteLength", lib_.indices_bytes);
     Resolve(lib_.handle, "decoderCopyIndices", lib_.copy_indices);
+    Resolve(lib_.handle, "encoderCreate", lib_.encoder_create);
+    Resolve(lib_.handle, "encoderRelease", lib_.encoder_release);
+    Resolve(lib_.handle, "encoderSetCompressionLevel", lib_.set_level);
+    Resolve(lib_.handle, "encoderSetQuantizationBits", lib_.set_bits);
+    Resolve(lib_.handle, "encoderSetIndices", lib_.set_indices);
+    Resolve(lib_.handle, "encoderSetAttribute", lib_.set_attribute);
+    Resolve(lib_.handle, "encoderEncode", lib_.encode);
+    Resolve(lib_.handle, "encoderGetEncodedVertexCount", lib_.encoded_vertices);
+    Resolve(lib_.handle, "encoderGetEncodedIndexCount", lib_.encoded_indices);
+    Resolve(lib_.handle, "encoderGetByteLength", lib_.encoded_bytes);
+    Resolve(lib_.handle, "encoderCopy", lib_.encoder_copy);
   }
   void TearDown() override {
     if (lib_.handle) dlclose(lib_.handle);
@@ -222,6 +244,104 @@ TEST_F(ExternDraco, CorruptStreamsFailWithoutCrashing) {
   ASSERT_TRUE(lib_.decode(d, e.stream.data(), e.stream.size()));
   EXPECT_EQ(lib_.vertex_count(d), uint32_t(kSide * kSide));
   lib_.release(d);
+}
+
+// The export path as the add-on drives it: attributes from glTF accessors, indices, levels and
+// bits, encode, copy; the stream decodes (through our decoder) to the same grid.
+TEST_F(ExternDraco, EncodesWhatItDecodes) {
+  const Encoded grid = EncodeGrid();  // for its positions
+  const uint32_t n = kSide * kSide;
+  std::vector<uint8_t> joints;
+  std::vector<uint16_t> indices;
+  for (uint32_t i = 0; i < n; ++i) joints.insert(joints.end(), {uint8_t(i % kSide), uint8_t(i / kSide), 3, 24});
+  for (int y = 0; y + 1 < kSide; ++y) {
+    for (int x = 0; x + 1 < kSide; ++x) {
+      const uint16_t a = y * kSide + x, b = a + 1, c = a + kSide, d = c + 1;
+      indices.insert(indices.end(), {a, b, d, a, d, c});
+    }
+  }
+  for (uint8_t preserve : {uint8_t(0), uint8_t(1)}) {
+    void* e = lib_.encoder_create(n);
+    ASSERT_NE(e, nullptr);
+    const uint32_t position_id = lib_.set_attribute(e, "POSITION", 5126, "VEC3", grid.positions.data());
+    const uint32_t joints_id = lib_.set_attribute(e, "JOINTS_0", 5121, "VEC4", joints.data());
+    ASSERT_NE(position_id, ~0u);
+    ASSERT_NE(joints_id, ~0u);
+    EXPECT_NE(position_id, joints_id);
+    lib_.set_indices(e, 5123, uint32_t(indices.size()), indices.data());
+    lib_.set_level(e, 7);
+    lib_.set_bits(e, 14, 10, 12, 10, 12);
+    ASSERT_TRUE(lib_.encode(e, preserve)) << "preserve_triangle_order " << int(preserve);
+    EXPECT_EQ(lib_.encoded_vertices(e), n);
+    EXPECT_EQ(lib_.encoded_indices(e), indices.size());
+    std::vector<char> stream(lib_.encoded_bytes(e));
+    ASSERT_GT(stream.size(), 0u);
+    EXPECT_LT(stream.size(), n * 16u);  // smaller than its float positions and u8 joints
+    lib_.encoder_copy(e, stream.data());
+    lib_.encoder_release(e);
+
+    void* d = lib_.create();
+    ASSERT_TRUE(lib_.decode(d, stream.data(), stream.size()));
+    ASSERT_EQ(lib_.vertex_count(d), n);
+    EXPECT_EQ(lib_.index_count(d), indices.size());
+    ASSERT_TRUE(lib_.read_attribute(d, position_id, 5126, "VEC3"));
+    ASSERT_TRUE(lib_.read_attribute(d, joints_id, 5121, "VEC4"));
+    std::vector<float> pos(3 * n);
+    std::vector<uint8_t> j(4 * n);
+    lib_.copy_attribute(d, position_id, pos.data());
+    lib_.copy_attribute(d, joints_id, j.data());
+    // The joints are exact and say where their point was: the position within the 14-bit bound.
+    const double bound = 0.5 * std::sqrt(3.0) * ((kSide - 1) * kStep) / ((1 << 14) - 1) + 1e-7;
+    for (uint32_t i = 0; i < n; ++i) {
+      const uint32_t k = j[4 * i] + kSide * j[4 * i + 1];
+      ASSERT_LT(k, n);
+      EXPECT_EQ(j[4 * i + 3], 24);
+      const double dx = pos[3 * i] - grid.positions[3 * k], dy = pos[3 * i + 1] - grid.positions[3 * k + 1],
+                   dz = pos[3 * i + 2] - grid.positions[3 * k + 2];
+      EXPECT_LT(std::sqrt(dx * dx + dy * dy + dz * dz), bound) << i;
+    }
+    lib_.release(d);
+  }
+}
+
+// What the exporter could hand it wrong: refused by a false encode, never a crash.
+TEST_F(ExternDraco, EncoderRefusesInconsistentInput) {
+  const Encoded grid = EncodeGrid();
+  const uint32_t n = kSide * kSide;
+  const std::vector<uint32_t> out_of_range = {0, 1, n};
+  void* e = lib_.encoder_create(n);
+  ASSERT_NE(lib_.set_attribute(e, "POSITION", 5126, "VEC3", grid.positions.data()), ~0u);
+  lib_.set_indices(e, 5125, 3, out_of_range.data());
+  EXPECT_FALSE(lib_.encode(e, 0));
+  EXPECT_EQ(lib_.encoded_bytes(e), 0u);
+  lib_.encoder_release(e);
+
+  const std::vector<uint32_t> good = {0, 1, kSide};
+  e = lib_.encoder_create(n);  // no POSITION
+  lib_.set_indices(e, 5125, 3, good.data());
+  EXPECT_FALSE(lib_.encode(e, 0));
+  lib_.encoder_release(e);
+
+  e = lib_.encoder_create(n);
+  ASSERT_NE(lib_.set_attribute(e, "POSITION", 5126, "VEC3", grid.positions.data()), ~0u);
+  EXPECT_EQ(lib_.set_attribute(e, "NORMAL", 5124, "VEC3", grid.positions.data()), ~0u);  // no such component type
+  EXPECT_EQ(lib_.set_attribute(e, "NORMAL", 5126, "VEC9", grid.positions.data()), ~0u);
+  EXPECT_EQ(lib_.set_attribute(e, "NORMAL", 5126, "VEC3", nullptr), ~0u);
+  lib_.set_indices(e, 5125, 3, good.data());
+  EXPECT_FALSE(lib_.encode(e, 0));  // an attribute was refused
+  lib_.encoder_release(e);
+
+  e = lib_.encoder_create(n);
+  ASSERT_NE(lib_.set_attribute(e, "POSITION", 5126, "VEC3", grid.positions.data()), ~0u);
+  lib_.set_indices(e, 5125, 2, good.data());  // not whole triangles
+  EXPECT_FALSE(lib_.encode(e, 0));
+  lib_.encoder_release(e);
+
+  EXPECT_FALSE(lib_.encode(nullptr, 0));
+  EXPECT_EQ(lib_.encoded_bytes(nullptr), 0u);
+  EXPECT_EQ(lib_.set_attribute(nullptr, "POSITION", 5126, "VEC3", grid.positions.data()), ~0u);
+  lib_.encoder_copy(nullptr, nullptr);
+  lib_.encoder_release(nullptr);
 }
 
 }  // namespace

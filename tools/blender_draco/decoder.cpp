@@ -1,4 +1,5 @@
-// libextern_draco.so for Blender's glTF add-on (extern_draco.h), over Debian's libdraco.
+// libextern_draco.so for Blender's glTF add-on (extern_draco.h), over Debian's libdraco: the
+// decoder calls (import).
 #include "tools/blender_draco/extern_draco.h"
 
 #include <cstring>
