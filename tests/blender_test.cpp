@@ -175,6 +175,12 @@ TEST(Blender, ImportsTheModelItsTakeAndTheBvhTake) {
   EXPECT_GT(d["posed"]["carried_min_mm"].get<double>(), 1.0);
   EXPECT_GT(d["posed"]["others"].get<int>(), 1000);
   EXPECT_LT(d["posed"]["others_max_mm"].get<double>(), 1e-3);
+  // Blender's export with Draco goes through our encoder, and imports back onto the same surface.
+  EXPECT_EQ(d["export_extensions"], json::array({"KHR_draco_mesh_compression"})) << "no Draco in Blender's export";
+  EXPECT_EQ(d["export_bones"].get<int>(), kJointCount);
+  ASSERT_TRUE(d["export_position_error_mm"].is_number()) << "Blender's Draco export imported no vertices";
+  EXPECT_GE(d["export_vertices"].get<size_t>(), model.mesh.vertex_count());
+  EXPECT_LT(d["export_position_error_mm"].get<double>(), 0.1);
   // The glTF take: one action over the take's duration, every joint where the take puts it.
   EXPECT_EQ(b["gltf_take"]["fcurves"].get<int>(), kJointCount * (3 + 4));
   EXPECT_EQ(b["gltf_take"]["keyframes"].get<size_t>(), take.key_count());
@@ -186,9 +192,11 @@ TEST(Blender, ImportsTheModelItsTakeAndTheBvhTake) {
   EXPECT_LT(b["bvh"]["max_error_mm"].get<double>(), 0.1);
   EXPECT_GT(fs::file_size(render), 10000u);
   std::printf("blender: Draco model (%d position bits, %zu of %zu bytes) imported through %s: vertices within %.4f mm "
-              "of the uncompressed import (bound %.4f mm)\n",
+              "of the uncompressed import (bound %.4f mm); Blender's own Draco export (our encoder) re-imports %zu vertices "
+              "within %.4f mm\n",
               draco_stats.position_bits, draco_stats.draco_bytes, draco_stats.raw_bytes, HANDRIG_EXTERN_DRACO,
-              d["position_error_mm"].get<double>(), 1000.0 * draco_stats.position_error_bound);
+              d["position_error_mm"].get<double>(), 1000.0 * draco_stats.position_error_bound,
+              d["export_vertices"].get<size_t>(), d["export_position_error_mm"].get<double>());
   std::printf("blender: joints vs the take, glTF import %.5f mm, BVH import %.5f mm (%zu keys compared); a posed bone "
               "moved its %d vertices >= %.2f mm and %d others <= %.2g mm; rendered %s\n",
               b["gltf_take"]["max_error_mm"].get<double>(), b["bvh"]["max_error_mm"].get<double>(),

@@ -96,14 +96,33 @@ def import_model(path):
     return report, before
 
 
+def glb_extensions(path):
+    # extensionsUsed of a .glb (its JSON chunk).
+    data = open(path, "rb").read()
+    length = int.from_bytes(data[12:16], "little")
+    return json.loads(data[20:20 + length]).get("extensionsUsed", [])
+
+
 out, rest_positions = import_model(model_path)
 out["draco"], draco_positions = import_model(draco_path)
+# Blender's export with Draco (our library's encoder), of what it just imported, and back.
+reexport_path = out_path + ".draco-export.glb"
+bpy.ops.export_scene.gltf(filepath=reexport_path, export_format="GLB", export_draco_mesh_compression_enable=True)
+out["draco"]["export_extensions"] = glb_extensions(reexport_path)
+bpy.ops.wm.read_factory_settings(use_empty=True)
+bpy.ops.import_scene.gltf(filepath=reexport_path)
+reexported = only("MESH")
+out["draco"]["export_bones"] = len(only("ARMATURE").data.bones)
+reexport_positions = [reexported.matrix_world @ v.co for v in reexported.data.vertices]
 # Each Draco-imported vertex against the nearest uncompressed one (Draco may reorder vertices).
 tree = mathutils.kdtree.KDTree(len(rest_positions))
 for i, p in enumerate(rest_positions):
     tree.insert(p, i)
 tree.balance()
 out["draco"]["position_error_mm"] = max(tree.find(p)[2] for p in draco_positions) * 1000.0 if draco_positions else None
+out["draco"]["export_vertices"] = len(reexport_positions)
+out["draco"]["export_position_error_mm"] = (max(tree.find(p)[2] for p in reexport_positions) * 1000.0
+                                            if reexport_positions else None)
 
 # --- the take as glTF: its action, and the joints at the keys' times ---
 bpy.ops.wm.read_factory_settings(use_empty=True)
