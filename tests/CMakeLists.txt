@@ -117,6 +117,7 @@ handrig_test(gltf_inspect_test SOURCES gltf_inspect_test.cpp LIBS handrig_io_glt
 handrig_test(gltf_convert_test SOURCES gltf_convert_test.cpp LIBS handrig_io_gltf nlohmann_json::nlohmann_json)
 handrig_test(bvh_take_test SOURCES bvh_take_test.cpp LIBS handrig_io_bvh handrig_io_gltf nlohmann_json::nlohmann_json)
 # Blender acceptance (label `blender`: Debian's blender, installed by tools/setup.sh --with-blender; skips without).
+# Its Draco model imports through tools/blender_draco (libextern_draco.so), built with it.
 handrig_test(blender_test SOURCES blender_test.cpp LIBS handrig_play handrig_io_gltf nlohmann_json::nlohmann_json LABELS blender)
 target_compile_definitions(blender_test PRIVATE HANDRIG_BUILD_DIR="${CMAKE_BINARY_DIR}"
                                                HANDRIG_EXTERN_DRACO="$<TARGET_FILE:handrig_blender_draco>")
