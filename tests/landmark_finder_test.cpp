@@ -82,7 +82,7 @@ INSTANTIATE_TEST_SUITE_P(CappedHands, ClosedScanAccuracy, ::testing::Values(2, 5
 // Thumbs laid along the palm on hands whose fingers touch (the wide generator set's seeds 1017
 // and 1115): the thumb's end of the row told by its wider distal part and lower tip where the gap
 // and the web say little, and a thumb's length from its chain, its web lying near its tip. Both
-// hands were refused before (the index or the thumb "9-16 mm long"), 1017 with thumb and little
+// hands were refused before (the thumb or the index "6-16 mm long"), 1017 with thumb and little
 // finger swapped. (The distal-axis rule that also helps here is LandmarkStageDistalAxis's.)
 class AdductedThumbOnTouchingFingers : public VulkanTest, public ::testing::WithParamInterface<int> {};
 
