@@ -43,4 +43,10 @@ class MomentsPass {
 // Turns raw sums (count, sx, sy, sz, sxx, sxy, sxz, syy, syz, szz) into Moments.
 Moments MomentsFromSums(const double sums[10]);
 
+// Adds one point to such raw sums.
+inline void AddToMomentSums(double sums[10], const glm::dvec3& q) {
+  sums[0] += 1; sums[1] += q.x; sums[2] += q.y; sums[3] += q.z;
+  sums[4] += q.x * q.x; sums[5] += q.x * q.y; sums[6] += q.x * q.z; sums[7] += q.y * q.y; sums[8] += q.y * q.z; sums[9] += q.z * q.z;
+}
+
 }  // namespace handrig

@@ -20,18 +20,7 @@ dvec3 DistalAxis(std::span<const float> framed, const std::array<dvec3, 5>& tips
   // finger's radius of the current axis; the axis refitted to them (principal axis) a few times,
   // starting from the line towards `towards` (a web beside the finger's base).
   // Candidates once: within the sphere and in this tip's Voronoi cell.
-  std::vector<uint32_t> near(only.begin(), only.end());
-  if (only.empty()) {
-    const auto in_sphere = VerticesNear(framed, std::span<const dvec3>(&tips[f], 1), radius);
-    for (uint32_t v : in_sphere[0]) {
-      const double d = glm::length(P(v) - tips[f]);
-      bool nearest = true;
-      for (int g = 0; g < 5 && nearest; ++g) {
-        if (g != f && glm::length(P(v) - tips[g]) < d) nearest = false;
-      }
-      if (nearest) near.push_back(v);
-    }
-  }
+  const std::vector<uint32_t> near = only.empty() ? TipCell(framed, tips, f, radius) : std::vector<uint32_t>(only.begin(), only.end());
   const dvec3 start = glm::normalize(tips[f] - towards);
   dvec3 axis = start, through = tips[f];
   *centre = tips[f];
@@ -41,8 +30,7 @@ dvec3 DistalAxis(std::span<const float> framed, const std::array<dvec3, 5>& tips
       const dvec3 q = P(v);
       const dvec3 rel = q - through;
       if (glm::length(rel - glm::dot(rel, axis) * axis) > 12.0) continue;
-      s[0] += 1; s[1] += q.x; s[2] += q.y; s[3] += q.z;
-      s[4] += q.x * q.x; s[5] += q.x * q.y; s[6] += q.x * q.z; s[7] += q.y * q.y; s[8] += q.y * q.z; s[9] += q.z * q.z;
+      AddToMomentSums(s, q);
     }
     if (s[0] < 20) break;
     const PrincipalAxes pa = PrincipalAxesOf(MomentsFromSums(s));

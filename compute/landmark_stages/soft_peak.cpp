@@ -30,6 +30,21 @@ std::vector<std::vector<uint32_t>> VerticesNear(std::span<const float> framed, s
   return out;
 }
 
+std::vector<uint32_t> TipCell(std::span<const float> framed, std::span<const glm::dvec3> tips, size_t f, double radius) {
+  std::vector<uint32_t> cell;
+  const auto in_sphere = VerticesNear(framed, tips.subspan(f, 1), radius);  // kept: [0] of a temporary would dangle
+  for (uint32_t v : in_sphere[0]) {
+    const glm::dvec3 q(framed[3 * v], framed[3 * v + 1], framed[3 * v + 2]);
+    const double d = glm::length(q - tips[f]);
+    bool nearest = true;
+    for (size_t g = 0; g < tips.size() && nearest; ++g) {
+      if (g != f && glm::length(q - tips[g]) < d) nearest = false;
+    }
+    if (nearest) cell.push_back(v);
+  }
+  return cell;
+}
+
 SoftPeak SoftPeakOf(std::span<const float> framed, std::span<const uint32_t> candidates, std::span<const double> values,
                     glm::dvec3 centre, double radius, double tau, int iterations, std::span<const double> extra) {
   SoftPeak out;

@@ -17,6 +17,10 @@ namespace handrig::stages {
 std::vector<std::vector<uint32_t>> VerticesNear(std::span<const float> framed, std::span<const glm::dvec3> centres,
                                                 double radius);
 
+// The vertices within `radius` of tips[f] that are no nearer to any other of the tips: finger f's
+// distal part (its cell about the tip), in index order.
+std::vector<uint32_t> TipCell(std::span<const float> framed, std::span<const glm::dvec3> tips, size_t f, double radius);
+
 struct SoftPeak {
   glm::dvec3 mean{0.0};  // the weighted mean of the vertices near the peak (inside a convex peak, by about `tau`)
   double peak = 0;       // the largest value among them (continuous: a maximum of continuous values)

@@ -26,17 +26,8 @@ namespace {
 // 0 where too few vertices. A thumb is about a third wider than a little finger in any pose.
 double DistalRadius(std::span<const float> framed, const std::array<dvec3, 5>& tips, int k) {
   constexpr double kRadiusMm = 15.0;
-  const auto near = VerticesNear(framed, std::span<const dvec3>(&tips[k], 1), kRadiusMm);
   double s[10] = {};
-  for (uint32_t v : near[0]) {
-    const dvec3 q = Framed(framed, v);
-    const double d = glm::length(q - tips[k]);
-    bool nearest = true;
-    for (int g = 0; g < 5 && nearest; ++g) nearest = g == k || glm::length(q - tips[g]) >= d;
-    if (!nearest) continue;
-    s[0] += 1; s[1] += q.x; s[2] += q.y; s[3] += q.z;
-    s[4] += q.x * q.x; s[5] += q.x * q.y; s[6] += q.x * q.z; s[7] += q.y * q.y; s[8] += q.y * q.z; s[9] += q.z * q.z;
-  }
+  for (uint32_t v : TipCell(framed, tips, static_cast<size_t>(k), kRadiusMm)) AddToMomentSums(s, Framed(framed, v));
   if (s[0] < 20) return 0;
   const PrincipalAxes pa = PrincipalAxesOf(MomentsFromSums(s));
   return std::sqrt(pa.sigma[1] * pa.sigma[1] + pa.sigma[2] * pa.sigma[2]);
