@@ -63,8 +63,8 @@ else()
   set(HANDRIG_DRACO_TARGET draco)
 endif()
 
-# util first: the helpers every other folder may use (it uses none of them).
-add_subdirectory(util)
+# core first: the shared vocabulary and helpers every other folder may use (it uses none of them).
+add_subdirectory(core)
 add_subdirectory(shaders)
 add_subdirectory(engine)
 add_subdirectory(compute)

@@ -8,7 +8,7 @@
 
 #include <glm/glm.hpp>
 
-#include "compute/landmarks.h"
+#include "core/landmarks.h"
 #include "compute/moments.h"
 
 namespace handrig {

@@ -10,8 +10,8 @@
 #include <glm/glm.hpp>
 #include <glm/gtc/quaternion.hpp>
 
-#include "compute/hand_joints.h"
-#include "compute/landmarks.h"
+#include "core/hand_joints.h"
+#include "core/landmarks.h"
 
 namespace handrig {
 

@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "compute/ordered_float.h"
-#include "util/parallel_for.h"
+#include "core/parallel_for.h"
 
 namespace handrig {
 

@@ -5,7 +5,7 @@
 
 #include <array>
 
-#include "compute/hand_joints.h"
+#include "core/hand_joints.h"
 
 namespace handrig {
 

@@ -21,7 +21,7 @@
 #include "compute/landmark_stages/tips_and_webs.h"
 #include "compute/landmark_stages/wrist.h"
 #include "compute/moments.h"
-#include "util/parallel_for.h"
+#include "core/parallel_for.h"
 
 // The finder runs the stages of compute/landmark_stages/ in order, each a job with explicit
 // inputs and outputs; the mode is one strategy table picked here (stages/strategy.h).

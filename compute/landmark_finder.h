@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "compute/hand_norm.h"
-#include "compute/landmarks.h"
+#include "core/landmarks.h"
 #include "compute/profile.h"
 #include "engine/context.h"
 

@@ -8,8 +8,8 @@
 #include <unordered_map>
 
 #include "compute/ordered_float.h"
-#include "util/huge_pages.h"
-#include "util/parallel_for.h"
+#include "core/huge_pages.h"
+#include "core/parallel_for.h"
 
 namespace handrig {
 

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <unordered_map>
 
-#include "util/parallel_for.h"
+#include "core/parallel_for.h"
 
 namespace handrig {
 

@@ -8,7 +8,7 @@
 #include "compute/quad_walk.h"
 #include "engine/sequence.h"
 #include "shaders/spirv.h"
-#include "util/parallel_for.h"
+#include "core/parallel_for.h"
 
 namespace handrig {
 

@@ -1,6 +1,6 @@
-// Forwards to util/parallel_for.h, the project's one parallel loop, for the files that still
+// Forwards to core/parallel_for.h, the project's one parallel loop, for the files that still
 // include this path (landmark stages, playback skinning: edited on other branches just now).
-// New code includes util/parallel_for.h.
+// New code includes core/parallel_for.h.
 #pragma once
 
-#include "util/parallel_for.h"
+#include "core/parallel_for.h"

@@ -1,6 +1,6 @@
 #include "engine/context.h"
 #include "engine/sanitizer_support.h"
-#include "util/atomic_file.h"
+#include "core/atomic_file.h"
 
 #include <spdlog/spdlog.h>
 

@@ -25,7 +25,7 @@ function(handrig_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "HANDRIG_VALIDATION=1" LABELS ${label})
 endfunction()
 
-handrig_test(util_test SOURCES util_test.cpp LIBS handrig_util)
+handrig_test(core_test SOURCES core_test.cpp LIBS handrig_core)
 add_subdirectory(shaders)
 handrig_test(engine_test SOURCES engine_test.cpp LIBS handrig_engine handrig_test_shaders)
 handrig_test(hand_norm_test SOURCES hand_norm_test.cpp LIBS handrig_compute)

@@ -14,7 +14,7 @@
 
 #include "io/gltf/hand_model_glb.h"
 #include "tests/cli_run.h"
-#include "compute/keypoints.h"
+#include "core/keypoints.h"
 #include "io/report/report.h"
 
 namespace fs = std::filesystem;

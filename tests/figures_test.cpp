@@ -23,7 +23,7 @@
 #include "tools/figures/cpu_rasteriser.h"
 #include "tools/figures/figures.h"
 #include "tools/synth/generate.h"
-#include "util/vertex_normals.h"
+#include "core/vertex_normals.h"
 
 namespace handrig::figures {
 namespace {

@@ -18,7 +18,7 @@
 #include <glm/gtc/quaternion.hpp>
 #include <nlohmann/json.hpp>
 
-#include "compute/hand_joints.h"
+#include "core/hand_joints.h"
 #include "io/gltf/glb_container.h"
 #include "io/gltf/hand_model_glb.h"
 #include "io/gltf/skeleton.h"

@@ -15,8 +15,8 @@
 #include <glm/gtc/quaternion.hpp>
 #include <nlohmann/json.hpp>
 
-#include "compute/hand_joints.h"
-#include "io/gltf/hand_model.h"
+#include "core/hand_joints.h"
+#include "core/hand_model.h"
 #include "io/gltf/skeleton.h"
 #include "io/gltf/skin_weights.h"
 

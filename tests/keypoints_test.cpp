@@ -8,7 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "compute/keypoints.h"
+#include "core/keypoints.h"
 #include "io/report/report.h"
 
 namespace handrig {

@@ -3,7 +3,7 @@
 #include <vector>
 
 #include "compute/rig/rig_error.h"
-#include "util/parallel_for.h"
+#include "core/parallel_for.h"
 
 namespace handrig {
 

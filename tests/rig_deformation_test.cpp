@@ -15,7 +15,7 @@
 #include "compute/rig/skinning.h"
 #include "compute/rig/vertex_graph.h"
 #include "tests/rig_test_hands.h"
-#include "util/vertex_normals.h"
+#include "core/vertex_normals.h"
 
 namespace handrig {
 namespace {

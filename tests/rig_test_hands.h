@@ -7,7 +7,7 @@
 
 #include <glm/glm.hpp>
 
-#include "compute/landmarks.h"
+#include "core/landmarks.h"
 #include "tools/synth/generate.h"
 #include "tools/synth/skeleton.h"
 

@@ -11,7 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "compute/hand_joints.h"
+#include "core/hand_joints.h"
 #include "tests/cli_run.h"
 #include "tests/raw_http.h"
 

@@ -26,7 +26,7 @@ add_executable(handrig
   handrig/cmd_inspect.cpp
   handrig/cmd_convert.cpp)
 target_link_libraries(handrig PRIVATE handrig_app handrig_synth handrig_sim handrig_compute handrig_engine handrig_io_report
-                                      handrig_io_mesh handrig_io_gltf handrig_io_bvh handrig_io_can handrig_util
+                                      handrig_io_mesh handrig_io_gltf handrig_io_bvh handrig_io_can handrig_core
                                       CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)
 
 if(HANDRIG_BUILD_BENCHMARKS)

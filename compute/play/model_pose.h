@@ -6,7 +6,7 @@
 #include <glm/glm.hpp>
 
 #include "compute/hand_kinematics.h"
-#include "io/gltf/hand_model.h"
+#include "core/hand_model.h"
 
 namespace handrig {
 

@@ -3,8 +3,8 @@
 #include <glm/gtc/type_ptr.hpp>
 
 #include "compute/rig/rig_error.h"
-#include "util/parallel_for.h"
-#include "util/vertex_normals.h"
+#include "core/parallel_for.h"
+#include "core/vertex_normals.h"
 
 namespace handrig {
 

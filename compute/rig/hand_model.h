@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "compute/rig/skeleton.h"
-#include "io/gltf/hand_model.h"
+#include "core/hand_model.h"
 
 namespace handrig {
 

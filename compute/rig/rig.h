@@ -5,14 +5,14 @@
 #include <optional>
 #include <string>
 
-#include "compute/landmarks.h"
+#include "core/landmarks.h"
 #include "compute/rig/simplify.h"
 #include "compute/rig/skeleton.h"
 #include "compute/rig/skin_bones.h"
 #include "compute/rig/skin_weights.h"
 #include "engine/context.h"
-#include "io/gltf/hand_model.h"
-#include "io/mesh/mesh.h"
+#include "core/hand_model.h"
+#include "core/mesh.h"
 
 namespace handrig {
 

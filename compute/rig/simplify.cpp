@@ -9,7 +9,7 @@
 #include <meshoptimizer.h>
 
 #include "compute/rig/rig_error.h"
-#include "util/vertex_normals.h"
+#include "core/vertex_normals.h"
 
 namespace handrig {
 

@@ -9,7 +9,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "io/gltf/hand_model.h"
+#include "core/hand_model.h"
 
 namespace handrig {
 

@@ -19,11 +19,11 @@
 #include <glm/glm.hpp>
 #include <glm/gtc/quaternion.hpp>
 
-#include "compute/hand_joints.h"
+#include "core/hand_joints.h"
 #include "compute/hand_kinematics.h"
 #include "compute/joint_frames.h"
-#include "compute/landmarks.h"
-#include "io/gltf/hand_model.h"
+#include "core/landmarks.h"
+#include "core/hand_model.h"
 
 namespace handrig {
 

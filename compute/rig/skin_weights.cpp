@@ -10,7 +10,7 @@
 #include <cstring>
 
 #include "compute/rig/rig_error.h"
-#include "util/parallel_for.h"
+#include "core/parallel_for.h"
 
 namespace handrig {
 

@@ -14,7 +14,7 @@
 #include "compute/rig/skin_weights.h"
 #include "engine/sequence.h"
 #include "shaders/spirv.h"
-#include "util/parallel_for.h"
+#include "core/parallel_for.h"
 
 namespace handrig {
 

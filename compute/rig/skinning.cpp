@@ -1,7 +1,7 @@
 #include "compute/rig/skinning.h"
 
 #include "compute/rig/rig_error.h"
-#include "util/parallel_for.h"
+#include "core/parallel_for.h"
 
 namespace handrig {
 

@@ -6,7 +6,7 @@
 #include <string>
 
 #include "compute/rig/rig_error.h"
-#include "util/parallel_for.h"
+#include "core/parallel_for.h"
 
 namespace handrig {
 

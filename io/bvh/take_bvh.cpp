@@ -10,9 +10,9 @@
 #include <glm/glm.hpp>
 #include <glm/gtc/quaternion.hpp>
 
-#include "compute/hand_joints.h"
+#include "core/hand_joints.h"
 #include "io/gltf/model_error.h"
-#include "util/atomic_file.h"
+#include "core/atomic_file.h"
 
 namespace handrig::io {
 namespace {

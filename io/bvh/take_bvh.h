@@ -14,7 +14,7 @@
 #include <filesystem>
 #include <string>
 
-#include "io/gltf/hand_model.h"
+#include "core/hand_model.h"
 #include "io/gltf/take_glb.h"
 
 namespace handrig::io {

@@ -12,4 +12,4 @@ add_library(handrig_io_can STATIC
   transport.cpp
   udp_transport.cpp)
 target_include_directories(handrig_io_can PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(handrig_io_can PUBLIC handrig_util PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(handrig_io_can PUBLIC handrig_core PRIVATE nlohmann_json::nlohmann_json)

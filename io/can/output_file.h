@@ -5,7 +5,7 @@
 #include <string>
 #include <string_view>
 
-#include "util/atomic_file.h"
+#include "core/atomic_file.h"
 
 namespace handrig::io {
 

@@ -15,5 +15,5 @@ target_compile_definitions(handrig_io_gltf PRIVATE HANDRIG_VERSION="${PROJECT_VE
 # Draco's scene headers include Eigen, which Debian's libdraco-dev does not pull in.
 target_link_libraries(handrig_io_gltf
   PUBLIC glm::glm
-  PUBLIC handrig_util
+  PUBLIC handrig_core
   PRIVATE ${HANDRIG_DRACO_TARGET} Eigen3::Eigen nlohmann_json::nlohmann_json)

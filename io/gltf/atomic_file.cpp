@@ -1,7 +1,7 @@
 #include "io/gltf/atomic_file.h"
 
 #include "io/gltf/model_error.h"
-#include "util/atomic_file.h"
+#include "core/atomic_file.h"
 
 namespace handrig::io {
 

@@ -34,7 +34,7 @@
 #include <string>
 #include <vector>
 
-#include "io/gltf/hand_model.h"
+#include "core/hand_model.h"
 #include "io/gltf/model_error.h"
 
 namespace handrig::io {
@@ -67,7 +67,7 @@ struct GlbWriteStats {
 };
 
 // Encodes `model` as a .glb in memory. Joints must be the 25 WebXR joints in WebXR order
-// (compute/hand_joints.h) with consistent parents; the file layout is model.layout whatever the
+// (core/hand_joints.h) with consistent parents; the file layout is model.layout whatever the
 // joints' parents are. Empty normals are computed; weights are canonicalised (see
 // skin_weights.h) and renormalised. Throws ModelError naming the problem (and vertex/joint),
 // also for a mesh larger than kMaxModelExtent (positions not in metres).

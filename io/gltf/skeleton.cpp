@@ -5,7 +5,7 @@
 
 #include <glm/gtc/quaternion.hpp>
 
-#include "compute/hand_joints.h"
+#include "core/hand_joints.h"
 #include "io/gltf/model_error.h"
 
 namespace handrig::io {

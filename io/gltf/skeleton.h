@@ -9,7 +9,7 @@
 
 #include <glm/glm.hpp>
 
-#include "io/gltf/hand_model.h"
+#include "core/hand_model.h"
 
 namespace handrig::io {
 

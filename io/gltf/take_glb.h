@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "io/gltf/hand_model.h"
+#include "core/hand_model.h"
 #include "io/gltf/hand_model_glb.h"
 
 namespace handrig::io {

@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <span>
 
-#include "util/vertex_normals.h"
+#include "core/vertex_normals.h"
 
 namespace handrig::io {
 

@@ -22,7 +22,7 @@
 #include <glm/glm.hpp>
 #include <nlohmann/json.hpp>
 
-#include "compute/hand_joints.h"
+#include "core/hand_joints.h"
 #include "io/gltf/atomic_file.h"
 #include "io/gltf/glb_container.h"
 #include "io/gltf/hand_model_glb.h"

@@ -1,4 +1,4 @@
-# Scan meshes: PLY, OBJ, STL readers and writers. Standard library, threads and util only, so
+# Scan meshes: PLY, OBJ, STL readers and writers. Standard library, threads and core only, so
 # the fuzz build (clang, sanitizers) compiles just this.
 add_library(handrig_io_mesh STATIC
   ply_reader.cpp
@@ -15,4 +15,4 @@ add_library(handrig_io_mesh STATIC
   internal/text.cpp
   internal/weld.cpp)
 target_include_directories(handrig_io_mesh PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(handrig_io_mesh PUBLIC handrig_util Threads::Threads)
+target_link_libraries(handrig_io_mesh PUBLIC handrig_core Threads::Threads)

@@ -8,7 +8,7 @@
 #include <string>
 #include <string_view>
 
-#include "io/mesh/mesh.h"
+#include "core/mesh.h"
 
 namespace handrig::io {
 

@@ -9,7 +9,7 @@
 #include "io/mesh/internal/text.h"
 #include "io/mesh/mesh_io.h"
 #include "io/mesh/validate_mesh.h"
-#include "util/huge_pages.h"
+#include "core/huge_pages.h"
 
 namespace handrig::io {
 

@@ -16,8 +16,8 @@
 #include "io/mesh/internal/text.h"
 #include "io/mesh/mesh_io.h"
 #include "io/mesh/validate_mesh.h"
-#include "util/huge_pages.h"
-#include "util/parallel_for.h"
+#include "core/huge_pages.h"
+#include "core/parallel_for.h"
 
 namespace handrig::io {
 

@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "io/mesh/internal/errors.h"
-#include "util/parallel_for.h"
+#include "core/parallel_for.h"
 
 namespace handrig::io {
 

@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <string_view>
 
-#include "io/mesh/mesh.h"
+#include "core/mesh.h"
 
 namespace handrig::io {
 

@@ -12,7 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "util/atomic_file.h"
+#include "core/atomic_file.h"
 
 namespace handrig::io {
 namespace {

@@ -15,8 +15,8 @@
 #include <string>
 #include <string_view>
 
-#include "compute/keypoints.h"
-#include "compute/landmarks.h"
+#include "core/keypoints.h"
+#include "core/landmarks.h"
 
 namespace handrig::io {
 

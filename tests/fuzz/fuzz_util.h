@@ -8,7 +8,7 @@
 #include <cstring>
 #include <string_view>
 
-#include "io/mesh/mesh.h"
+#include "core/mesh.h"
 
 namespace handrig::fuzz {
 

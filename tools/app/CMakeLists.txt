@@ -17,7 +17,7 @@ add_library(handrig_app STATIC
 target_include_directories(handrig_app PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(handrig_app
   PUBLIC handrig_engine handrig_compute handrig_rig handrig_play handrig_io_mesh handrig_io_gltf handrig_io_can
-  PRIVATE handrig_io_report handrig_io_bvh handrig_figures handrig_serve handrig_util PkgConfig::CAIRO OpenSSL::Crypto spdlog::spdlog nlohmann_json::nlohmann_json)
+  PRIVATE handrig_io_report handrig_io_bvh handrig_figures handrig_serve handrig_core PkgConfig::CAIRO OpenSSL::Crypto spdlog::spdlog nlohmann_json::nlohmann_json)
 # serve answers / with the embedded viewer when tools/viewer could build it.
 if(TARGET handrig_viewer_assets)
   target_link_libraries(handrig_app PRIVATE handrig_viewer_assets)

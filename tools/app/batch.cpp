@@ -33,7 +33,7 @@
 #include "io/text/utf8.h"
 #include "tools/app/batch_inputs.h"
 #include "tools/app/rig_pipeline.h"
-#include "util/atomic_file.h"
+#include "core/atomic_file.h"
 
 namespace handrig::app {
 

@@ -11,7 +11,7 @@
 
 #include "compute/play/model_pose.h"
 #include "compute/play/pose_solver.h"
-#include "io/gltf/hand_model.h"
+#include "core/hand_model.h"
 #include "tools/app/play_source.h"
 
 namespace handrig::app {

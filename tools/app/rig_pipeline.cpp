@@ -19,7 +19,7 @@
 #include "io/text/utf8.h"
 #include "tools/figures/figures.h"
 #include "tools/app/peak_memory.h"
-#include "util/atomic_file.h"
+#include "core/atomic_file.h"
 
 namespace handrig::app {
 

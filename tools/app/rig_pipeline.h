@@ -9,12 +9,12 @@
 #include <string>
 #include <vector>
 
-#include "compute/keypoints.h"
+#include "core/keypoints.h"
 #include "compute/landmark_finder.h"
 #include "compute/rig/rig.h"
 #include "engine/context.h"
 #include "io/gltf/hand_model_glb.h"
-#include "io/mesh/mesh.h"
+#include "core/mesh.h"
 #include "io/mesh/mesh_io.h"
 
 namespace handrig::app {

@@ -37,7 +37,7 @@
 #include <draco/core/encoder_buffer.h>
 #include <draco/mesh/mesh.h>
 
-#include "compute/hand_joints.h"
+#include "core/hand_joints.h"
 #include "compute/rig/rig.h"
 #include "io/gltf/hand_model_glb.h"
 #include "io/gltf/skeleton.h"

@@ -28,7 +28,7 @@
 
 #include "io/mesh/mesh_io.h"
 #include "tools/bench/ply_with_normals.h"
-#include "util/vertex_normals.h"
+#include "core/vertex_normals.h"
 
 extern char** environ;
 

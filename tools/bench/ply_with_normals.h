@@ -8,7 +8,7 @@
 #include <span>
 #include <string>
 
-#include "util/atomic_file.h"
+#include "core/atomic_file.h"
 
 namespace handrig::bench {
 

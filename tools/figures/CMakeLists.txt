@@ -9,7 +9,7 @@ add_library(handrig_figures STATIC
   png_file.cpp
   cpu_rasteriser.cpp)
 target_include_directories(handrig_figures PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(handrig_figures PUBLIC handrig_util handrig_compute handrig_engine glm::glm
+target_link_libraries(handrig_figures PUBLIC handrig_core handrig_compute handrig_engine glm::glm
                       PRIVATE PkgConfig::CAIRO spdlog::spdlog)
 
 # paper_figures SCAN -o DIR: finds the landmarks and draws the figures (until `handrig rig

@@ -16,7 +16,7 @@
 #include "engine/offscreen_renderer.h"
 #include "tools/figures/cpu_rasteriser.h"
 #include "tools/synth/generate.h"
-#include "util/vertex_normals.h"
+#include "core/vertex_normals.h"
 
 using namespace handrig;
 

@@ -13,7 +13,7 @@
 #include "engine/offscreen_renderer.h"
 #include "tools/figures/cpu_rasteriser.h"
 #include "tools/figures/figure_data.h"
-#include "util/vertex_normals.h"
+#include "core/vertex_normals.h"
 
 namespace handrig::figures {
 

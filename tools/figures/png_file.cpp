@@ -2,7 +2,7 @@
 
 #include <string>
 
-#include "util/atomic_file.h"
+#include "core/atomic_file.h"
 
 namespace handrig::figures {
 

@@ -17,7 +17,7 @@
 #include "io/gltf/take_glb.h"
 #include "io/text/utf8.h"
 #include "tools/handrig/commands.h"
-#include "util/atomic_file.h"
+#include "core/atomic_file.h"
 
 namespace handrig::cli {
 namespace {

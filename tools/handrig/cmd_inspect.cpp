@@ -8,7 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "compute/hand_joints.h"
+#include "core/hand_joints.h"
 #include "io/gltf/hand_model_glb.h"
 #include "io/gltf/skeleton.h"
 #include "io/text/utf8.h"

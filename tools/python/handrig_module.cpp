@@ -20,7 +20,7 @@
 
 #include <glm/gtc/quaternion.hpp>
 
-#include "compute/keypoints.h"
+#include "core/keypoints.h"
 #include "compute/landmark_finder.h"
 #include "compute/rig/rig_error.h"
 #include "engine/context.h"
@@ -31,7 +31,7 @@
 #include "io/report/report.h"
 #include "tools/app/device.h"
 #include "tools/app/rig_pipeline.h"
-#include "util/atomic_file.h"
+#include "core/atomic_file.h"
 
 namespace py = pybind11;
 

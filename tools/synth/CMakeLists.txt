@@ -12,7 +12,7 @@ add_library(handrig_synth STATIC
   generate.cpp)
 target_include_directories(handrig_synth PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(handrig_synth
-  PUBLIC handrig_util handrig_kinematics glm::glm CLI11::CLI11 Threads::Threads
+  PUBLIC handrig_core handrig_kinematics glm::glm CLI11::CLI11 Threads::Threads
   PRIVATE nlohmann_json::nlohmann_json)
 
 # Quick visual check: shaded views with the truth marked.

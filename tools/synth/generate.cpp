@@ -15,7 +15,7 @@
 #include "tools/synth/random.h"
 #include "tools/synth/scan_noise.h"
 #include "tools/synth/sparse_marching_cubes.h"
-#include "util/parallel_for.h"
+#include "core/parallel_for.h"
 
 namespace handrig::synth {
 namespace {

@@ -10,7 +10,7 @@
 
 #include <glm/glm.hpp>
 
-#include "compute/landmarks.h"
+#include "core/landmarks.h"
 
 namespace handrig::synth {
 

@@ -24,7 +24,7 @@
 
 #include <glm/glm.hpp>
 
-#include "compute/hand_joints.h"
+#include "core/hand_joints.h"
 #include "tools/synth/distance_field.h"
 #include "tools/synth/skeleton.h"
 

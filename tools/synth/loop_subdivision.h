@@ -4,7 +4,7 @@
 // its non-uniform vertex density.
 #pragma once
 
-#include "io/mesh/mesh.h"
+#include "core/mesh.h"
 
 namespace handrig::synth {
 

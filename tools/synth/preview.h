@@ -7,8 +7,8 @@
 
 #include <glm/glm.hpp>
 
-#include "compute/landmarks.h"
-#include "io/mesh/mesh.h"
+#include "core/landmarks.h"
+#include "core/mesh.h"
 
 namespace handrig::synth {
 

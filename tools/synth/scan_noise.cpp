@@ -3,7 +3,7 @@
 #include <cmath>
 
 #include "tools/synth/random.h"
-#include "util/vertex_normals.h"
+#include "core/vertex_normals.h"
 
 namespace handrig::synth {
 

@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "io/mesh/mesh.h"
+#include "core/mesh.h"
 
 namespace handrig::synth {
 

@@ -8,7 +8,7 @@
 
 #include <glm/glm.hpp>
 
-#include "compute/hand_joints.h"
+#include "core/hand_joints.h"
 #include "compute/hand_kinematics.h"
 #include "compute/hand_proportions.h"
 #include "tools/synth/hand_params.h"

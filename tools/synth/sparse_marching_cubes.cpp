@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "tools/synth/mc_table.h"
-#include "util/parallel_for.h"
+#include "core/parallel_for.h"
 
 namespace handrig::synth {
 namespace {

@@ -13,7 +13,7 @@
 
 #include <glm/glm.hpp>
 
-#include "io/mesh/mesh.h"
+#include "core/mesh.h"
 #include "tools/synth/distance_field.h"
 
 namespace handrig::synth {

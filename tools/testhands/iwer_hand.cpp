@@ -12,7 +12,7 @@
 #include "tools/synth/scan_noise.h"
 #include "tools/synth/sparse_marching_cubes.h"
 #include "tools/testhands/mesh_edit.h"
-#include "util/parallel_for.h"
+#include "core/parallel_for.h"
 
 namespace handrig::testhands {
 namespace {

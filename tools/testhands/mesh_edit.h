@@ -8,7 +8,7 @@
 
 #include <glm/glm.hpp>
 
-#include "io/mesh/mesh.h"
+#include "core/mesh.h"
 
 namespace handrig::testhands {
 

@@ -7,8 +7,8 @@
 
 #include <glm/glm.hpp>
 
-#include "compute/hand_joints.h"
-#include "io/mesh/mesh.h"
+#include "core/hand_joints.h"
+#include "core/mesh.h"
 
 namespace handrig::testhands {
 

@@ -7,9 +7,9 @@
 
 #include <glm/glm.hpp>
 
-#include "compute/hand_joints.h"
-#include "compute/landmarks.h"
-#include "io/mesh/mesh.h"
+#include "core/hand_joints.h"
+#include "core/landmarks.h"
+#include "core/mesh.h"
 
 namespace handrig::testhands {
 

@@ -11,7 +11,7 @@
 #include "io/mesh/mesh_io.h"
 #include "tools/testhands/mesh_edit.h"
 #include "tools/testhands/test_hand_sets.h"
-#include "util/atomic_file.h"
+#include "core/atomic_file.h"
 
 using namespace handrig;
 using namespace handrig::testhands;

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "util/atomic_file.h"
+#include "core/atomic_file.h"
 
 namespace handrig::io::internal {
 

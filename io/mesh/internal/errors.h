@@ -5,7 +5,7 @@
 #include <string>
 #include <string_view>
 
-#include "io/mesh/mesh.h"
+#include "core/mesh.h"
 
 namespace handrig::io::internal {
 

@@ -9,7 +9,7 @@
 #include <new>
 
 #include "io/mesh/internal/errors.h"
-#include "util/huge_pages.h"
+#include "core/huge_pages.h"
 
 namespace handrig::io::internal {
 

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <bit>
 
-#include "util/huge_pages.h"
+#include "core/huge_pages.h"
 
 namespace handrig::io::internal {
 

@@ -12,7 +12,7 @@
 
 #include <glm/glm.hpp>
 
-#include "compute/hand_joints.h"
+#include "core/hand_joints.h"
 
 namespace handrig {
 

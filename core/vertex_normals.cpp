@@ -1,4 +1,4 @@
-#include "util/vertex_normals.h"
+#include "core/vertex_normals.h"
 
 #include <cmath>
 #include <cstddef>

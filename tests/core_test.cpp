@@ -13,9 +13,9 @@
 
 #include <gtest/gtest.h>
 
-#include "util/atomic_file.h"
-#include "util/parallel_for.h"
-#include "util/vertex_normals.h"
+#include "core/atomic_file.h"
+#include "core/parallel_for.h"
+#include "core/vertex_normals.h"
 
 namespace fs = std::filesystem;
 using namespace handrig;
