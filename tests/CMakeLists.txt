@@ -26,6 +26,10 @@ function(handrig_test name)
 endfunction()
 
 handrig_test(core_test SOURCES core_test.cpp LIBS handrig_core)
+# The direction of the house (docs/architecture.md): no include from io/ into compute/ or back,
+# none from core/ into any other folder; each offending file:line printed.
+add_test(NAME include_direction COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/include_direction.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(include_direction PROPERTIES LABELS unit)
 add_subdirectory(shaders)
 handrig_test(engine_test SOURCES engine_test.cpp LIBS handrig_engine handrig_test_shaders)
 handrig_test(hand_norm_test SOURCES hand_norm_test.cpp LIBS handrig_compute)
