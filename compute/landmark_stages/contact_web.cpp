@@ -36,6 +36,7 @@ uint32_t WebBelowContact(std::span<const float> framed, const ContactWebQuery& q
   const double bin = std::max(1.0, 2.0 * q.band_mm);
   const double top = contact_h + bin, bottom = contact_h - 0.45 * scale;
   const double half_depth = 0.13 * scale;
+  const double thick_depth = 0.2 * scale;
   const size_t bins = static_cast<size_t>(std::ceil((top - bottom) / bin));
   std::vector<uint32_t> count(bins, 0);
   std::vector<uint32_t> highest(bins, UINT32_MAX);
@@ -44,13 +45,14 @@ uint32_t WebBelowContact(std::span<const float> framed, const ContactWebQuery& q
   for (size_t i = 0; i < n; ++i) {
     const dvec3 rel = P(static_cast<uint32_t>(i)) - mid;
     const double y = glm::dot(rel, depth);
-    if (std::abs(glm::dot(rel, across)) > q.band_mm || std::abs(y) > half_depth) continue;
+    if (std::abs(glm::dot(rel, across)) > q.band_mm || std::abs(y) > thick_depth) continue;
     const double h = glm::dot(rel, along);
     if (h < bottom || h >= top) continue;
     const size_t k = std::min(bins - 1, static_cast<size_t>((h - bottom) / bin));
-    ++count[k];
     depth_lo[k] = std::min(depth_lo[k], y);
     depth_hi[k] = std::max(depth_hi[k], y);
+    if (std::abs(y) > half_depth) continue;
+    ++count[k];
     if (h > highest_h[k]) {
       highest_h[k] = h;
       highest[k] = static_cast<uint32_t>(i);

@@ -217,7 +217,9 @@ static int Run(int argc, char** argv) {
       r.held_back = is_held;
       if (verbose || !r.ok) PrintHand(r);
       (is_held ? held : tune).push_back(r);
-      if (stability || dump || !save_dir.empty()) {
+      // A draw the generator cannot build (its error is the hand's row) has nothing to save.
+      const bool generated = r.error.rfind("the generator failed", 0) != 0;
+      if (generated && (stability || dump || !save_dir.empty())) {
         const synth::GeneratedHand g = synth::GenerateHand(params);
         if (!save_dir.empty()) {
           const std::string base = save_dir + "/seed-" + std::to_string(params.seed);

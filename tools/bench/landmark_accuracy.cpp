@@ -31,6 +31,7 @@ synth::HandParams WideHand(int i, size_t vertices, uint64_t seed_base) {
   p.length_mm = std::round(rng.Uniform(150.0, 230.0));
   p.bone_variation_pct = 12.0;
   p.web_fraction = std::round(rng.Uniform(0.33, 0.48) * 100.0) / 100.0;
+  p.web_fraction_or_nearest = true;  // some hands' pads do not reach 0.33-0.4
   p.smooth = rng.Uniform() < 0.35;
   p.capped = rng.Uniform() < 0.35;
   const double forearm = rng.Uniform();

@@ -198,7 +198,7 @@ HandShape BuildHandShape(const HandParams& params) {
     const auto webs = InterFingerWebs(InsetField(solved, RootInsetMm(params, sk)), sk);
     for (int w = 0; w < 3; ++w) {
       const double got = WebFraction(sk, w, webs[w]);
-      if (std::fabs(got - params.web_fraction) > 0.01) {
+      if (std::fabs(got - params.web_fraction) > 0.01 && !params.web_fraction_or_nearest) {
         char buf[200];
         std::snprintf(buf, sizeof buf, "web = %g: this hand's web %d comes no nearer than %.3f of the proximal phalanx (its pad's range)",
                       params.web_fraction, w, got);

@@ -46,6 +46,7 @@ struct HandParams {
   bool smooth = false;                        // no skin details: no creases, knuckle bulges or nails (artist-made or smoothed scans)
   double bone_variation_pct = 0.0;            // each bone's length drawn independently within +-this % of its mean, 0..20
   double web_fraction = 0.0;                  // web margins this fraction of the proximal phalanx distal of the MCPs, 0.33..0.5; 0 = the default pads (~0.4)
+  bool web_fraction_or_nearest = false;       // a web_fraction this hand's pads cannot reach gives the nearest they can (else an error)
   double thumb_adduction = 0.0;               // 0 = thumb abducted (relaxed), 1 = adducted along the radial side of the palm
   bool touching = false;                      // adjacent fingers in contact at the PIPs (replaces the fingers' spread)
   size_t low_poly_vertices = 0;               // 0, or mesh this coarse (500..20000) and Loop-subdivide up to target_vertices
