@@ -102,6 +102,28 @@ TEST_P(AdductedThumbOnTouchingFingers, IsFoundAsTheThumb) {
 
 INSTANTIATE_TEST_SUITE_P(WideSet, AdductedThumbOnTouchingFingers, ::testing::Values(2, 16));
 
+// Fingers pressed together down to a thick palm (seeds 2066 and 2325 of a second wide draw, base
+// 2000): the seam between index and middle is a groove whose section thickens to the palm's only
+// more than 0.13 of the hand from the seam's centre, so the web below the contact was missed, the
+// contact taken for the web and the index read as "7-13 mm long": both were refused.
+class FingersPressedTogether : public VulkanTest, public ::testing::WithParamInterface<int> {};
+
+TEST_P(FingersPressedTogether, TheWebIsFoundBelowTheContact) {
+  LandmarkFinder finder(&ctx());
+  const auto params = bench::WideHand(GetParam(), 200'000, 2000);
+  ASSERT_TRUE(params.touching) << bench::HandVariantName(params);
+  const bench::HandResult r = bench::EvaluateHand(params, finder, {});
+  ASSERT_TRUE(r.ok) << bench::HandVariantName(params) << ": " << r.error;
+  EXPECT_TRUE(r.hand_right);
+  const Worst w = WorstOf(r);
+  // Measured: tips 1.6 and 2.8 mm, PIP/DIP 5.5 and 2.5, MCP 5.1 and 6.0.
+  EXPECT_LE(w.tip, 3.5) << "fingertips (3-D)";
+  EXPECT_LE(w.distal, 7.0) << "PIP/DIP/IP along the finger";
+  EXPECT_LE(w.mcp, 8.0) << "MCP along the finger";
+}
+
+INSTANTIATE_TEST_SUITE_P(WideSet, FingersPressedTogether, ::testing::Values(9, 46));
+
 TEST_F(VulkanTest, GpuPassesAndCpuReferencesAgree) {
   synth::HandParams p = bench::VariedHand(2, kVertices, 77);
   const auto g = synth::GenerateHand(p);

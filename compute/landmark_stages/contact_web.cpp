@@ -36,6 +36,8 @@ uint32_t WebBelowContact(std::span<const float> framed, const ContactWebQuery& q
   const double bin = std::max(1.0, 2.0 * q.band_mm);
   const double top = contact_h + bin, bottom = contact_h - 0.45 * scale;
   const double half_depth = 0.13 * scale;
+  // The section's thickness (the fused-fingers test below) looks farther: a thick palm's palmar
+  // side lies more than 0.13 of the hand from the fingers' centres (seeds 2066, 2325).
   const double thick_depth = 0.2 * scale;
   const size_t bins = static_cast<size_t>(std::ceil((top - bottom) / bin));
   std::vector<uint32_t> count(bins, 0);
