@@ -124,6 +124,25 @@ TEST_P(FingersPressedTogether, TheWebIsFoundBelowTheContact) {
 
 INSTANTIATE_TEST_SUITE_P(WideSet, FingersPressedTogether, ::testing::Values(9, 46));
 
+// Thumbs whose IP crease is misread (an adducted thumb's profile picks up its neighbour's side):
+// the MCP was continued from the IP by the proximal/distal ratio, so an IP 8-13 mm off put the
+// MCP 29-33 mm off (seeds 2003, 2010, 2136, 2157 of the draw from 2000). The IP's window is now
+// +-25 % of the distal phalanx the hand's size gives, and the proximal phalanx the IP implies
+// stays within 0.8-1.25 of the one the hand's size gives.
+class ThumbChain : public VulkanTest, public ::testing::WithParamInterface<int> {};
+
+TEST_P(ThumbChain, AMisreadIpDoesNotCarryTheMcpAway) {
+  LandmarkFinder finder(&ctx());
+  const auto params = bench::WideHand(GetParam(), 200'000, 2000);
+  const bench::HandResult r = bench::EvaluateHand(params, finder, {});
+  ASSERT_TRUE(r.ok) << bench::HandVariantName(params) << ": " << r.error;
+  EXPECT_TRUE(r.hand_right);
+  // Measured 1.7-6.0 mm along the thumb (29-33 before).
+  EXPECT_LE(std::abs(r.joints[FingerFirstJoint(Finger::Thumb) + 1].along), 9.0) << bench::HandVariantName(params);
+}
+
+INSTANTIATE_TEST_SUITE_P(WideSet, ThumbChain, ::testing::Values(0, 1, 19, 22));
+
 TEST_F(VulkanTest, GpuPassesAndCpuReferencesAgree) {
   synth::HandParams p = bench::VariedHand(2, kVertices, 77);
   const auto g = synth::GenerateHand(p);

@@ -385,6 +385,21 @@ TEST_F(LandmarkStages, PlausibilityRefusesATipAtTheWristAndNotesAPaperModeStep) 
       (PlausibilityJob{&c.joints.joints, c.joints.wrist, bases, &c.fingers, &kPaperStrategy, &notes}.Run()));
   ASSERT_FALSE(notes.empty());
   EXPECT_NE(notes[0].find("paper step 1.4"), std::string::npos) << notes[0];
+  // The middle finger's line much shorter than another's (its "tip" a curled finger's knuckle, as
+  // on a fist with the index pointing): refused by default, noted in paper mode.
+  std::array<dvec3, 5> knuckle = c.profiles.bases;
+  knuckle[2] = c.joints.joints[2][3] - 0.4 * (c.joints.joints[2][3] - knuckle[2]);
+  try {
+    PlausibilityJob{&c.joints.joints, c.joints.wrist, knuckle, &c.fingers, &kDefault, nullptr}.Run();
+    FAIL() << "a middle finger 0.4 times its length was accepted";
+  } catch (const HandError& e) {
+    EXPECT_NE(std::string(e.what()).find("times as long as the middle finger"), std::string::npos) << e.what();
+  }
+  std::vector<std::string> knuckle_notes;
+  EXPECT_NO_THROW(
+      (PlausibilityJob{&c.joints.joints, c.joints.wrist, knuckle, &c.fingers, &kPaperStrategy, &knuckle_notes}.Run()));
+  ASSERT_FALSE(knuckle_notes.empty());
+  EXPECT_NE(knuckle_notes.back().find("times as long as the middle finger"), std::string::npos) << knuckle_notes.back();
   // Two joints closer than a bone can be (the paper's Finger boundary with fewer extrema than
   // joints): refused by name in either mode, not left to fail in the rig.
   auto close = c.joints.joints;

@@ -289,8 +289,9 @@ void JointsJob::Run() const {
       // by the MCP crease nearby; CMC from the MCP by the metacarpal/proximal ratio.
       const double dp = kDistalLength[0] * hand_scale;
       const double s_ip_prior = s_tip - dp;
-      sj[2] = placed(best_cue(s_tip - 1.5 * dp, s_tip - 0.6 * dp), s_ip_prior, &weight[2]);
-      const double pp = kThumbProximalToDistal * (s_tip - sj[2]);
+      sj[2] = placed(best_cue(s_tip - 1.25 * dp, s_tip - 0.75 * dp), s_ip_prior, &weight[2]);
+      const double pp_prior = kThumbProximalToDistal * dp;
+      const double pp = std::clamp(kThumbProximalToDistal * (s_tip - sj[2]), 0.8 * pp_prior, 1.25 * pp_prior);
       const double s_mcp_ratio = sj[2] - pp;
       sj[1] = placed(best_cue(s_mcp_ratio - 0.15 * pp, s_mcp_ratio + 0.15 * pp), s_mcp_ratio, &weight[1]);
       sj[0] = sj[1] - kThumbMetacarpalToProximal * (sj[2] - sj[1]);

@@ -69,6 +69,24 @@ void PlausibilityJob::Run() const {
       }
     }
   }
+  // The middle finger is the longest: another finger's line (tip to web) far longer than the middle's
+  // means that the "middle" tip is a curled finger's knuckle (a fist with the index pointing) or
+  // the row's ends were swapped. Measured on accepted hands of all sources: at most 1.46 times
+  // (a touching middle finger whose line starts high); a pointing hand's index 2.6 times.
+  constexpr double kMaxToMiddle = 1.6;
+  const double middle = glm::length(J[2][3] - bases[2]);
+  for (int f = 1; f < 5; ++f) {
+    const double line = glm::length(J[f][3] - bases[f]);
+    if (f == 2 || !(middle > 0) || line <= kMaxToMiddle * middle) continue;
+    char buf[160];
+    std::snprintf(buf, sizeof(buf), "%s is %.1f times as long as the middle finger (%.0f and %.0f mm): a curled finger shows its knuckle as a tip",
+                  FingerPhrase(f).c_str(), line / middle, line, middle);
+    if (!strategy->refuse_implausible) {
+      note(std::string("paper step 1.4 (fingertips): ") + buf);
+    } else {
+      throw HandError(std::string("the landmarks are not a hand's: ") + buf + advice);
+    }
+  }
 }
 
 }  // namespace handrig::stages
