@@ -102,6 +102,47 @@ TEST_P(AdductedThumbOnTouchingFingers, IsFoundAsTheThumb) {
 
 INSTANTIATE_TEST_SUITE_P(WideSet, AdductedThumbOnTouchingFingers, ::testing::Values(2, 16));
 
+// Fingers pressed together down to a thick palm (seeds 2066 and 2325 of a second wide draw, base
+// 2000): the seam between index and middle is a groove whose section thickens to the palm's only
+// more than 0.13 of the hand from the seam's centre, so the web below the contact was missed, the
+// contact taken for the web and the index read as "7-13 mm long": both were refused.
+class FingersPressedTogether : public VulkanTest, public ::testing::WithParamInterface<int> {};
+
+TEST_P(FingersPressedTogether, TheWebIsFoundBelowTheContact) {
+  LandmarkFinder finder(&ctx());
+  const auto params = bench::WideHand(GetParam(), 200'000, 2000);
+  ASSERT_TRUE(params.touching) << bench::HandVariantName(params);
+  const bench::HandResult r = bench::EvaluateHand(params, finder, {});
+  ASSERT_TRUE(r.ok) << bench::HandVariantName(params) << ": " << r.error;
+  EXPECT_TRUE(r.hand_right);
+  const Worst w = WorstOf(r);
+  // Measured: tips 1.6 and 2.8 mm, PIP/DIP 5.5 and 2.5, MCP 5.1 and 6.0.
+  EXPECT_LE(w.tip, 3.5) << "fingertips (3-D)";
+  EXPECT_LE(w.distal, 7.0) << "PIP/DIP/IP along the finger";
+  EXPECT_LE(w.mcp, 8.0) << "MCP along the finger";
+}
+
+INSTANTIATE_TEST_SUITE_P(WideSet, FingersPressedTogether, ::testing::Values(9, 46));
+
+// Thumbs whose IP crease is misread (an adducted thumb's profile picks up its neighbour's side):
+// the MCP was continued from the IP by the proximal/distal ratio, so an IP 8-13 mm off put the
+// MCP 29-33 mm off (seeds 2003, 2010, 2136, 2157 of the draw from 2000). The IP's window is now
+// +-25 % of the distal phalanx the hand's size gives, and the proximal phalanx the IP implies
+// stays within 0.8-1.25 of the one the hand's size gives.
+class ThumbChain : public VulkanTest, public ::testing::WithParamInterface<int> {};
+
+TEST_P(ThumbChain, AMisreadIpDoesNotCarryTheMcpAway) {
+  LandmarkFinder finder(&ctx());
+  const auto params = bench::WideHand(GetParam(), 200'000, 2000);
+  const bench::HandResult r = bench::EvaluateHand(params, finder, {});
+  ASSERT_TRUE(r.ok) << bench::HandVariantName(params) << ": " << r.error;
+  EXPECT_TRUE(r.hand_right);
+  // Measured 1.7-6.0 mm along the thumb (29-33 before).
+  EXPECT_LE(std::abs(r.joints[FingerFirstJoint(Finger::Thumb) + 1].along), 9.0) << bench::HandVariantName(params);
+}
+
+INSTANTIATE_TEST_SUITE_P(WideSet, ThumbChain, ::testing::Values(0, 1, 19, 22));
+
 TEST_F(VulkanTest, GpuPassesAndCpuReferencesAgree) {
   synth::HandParams p = bench::VariedHand(2, kVertices, 77);
   const auto g = synth::GenerateHand(p);
