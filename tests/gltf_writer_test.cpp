@@ -2,8 +2,10 @@
 // after Draco decoding, atomic writes, and clear errors for models that cannot be written.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <unistd.h>
@@ -238,6 +240,59 @@ TEST(GltfWriter, LargeMeshesAreStoredInPartsOnOneGrid) {
   // A mesh within the limit stays one primitive.
   draco.max_part_vertices = n;
   EXPECT_EQ(GltfJson(io::EncodeHandModelGlb(model, draco))["meshes"][0]["primitives"].size(), 1u);
+}
+
+// Every attribute follows the positions' connectivity (DracoOptions::one_connectivity, Draco's
+// split_mesh_on_seams): the same decoded model as Draco's default of a corner table per attribute,
+// one part or several, for less encoding work.
+TEST(GltfWriter, OneConnectivityDecodesToTheSameModel) {
+  test::TestHandOptions options;
+  options.rings_per_bone = 14;
+  options.segments = 24;
+  const HandModel model = test::MakeTestHand(options);
+  // One decoded vertex: its position, normal, joints and weights, bit for bit.
+  using Vertex = std::array<uint32_t, 14>;
+  auto vertices = [](const HandModel& m) {
+    std::vector<Vertex> out(m.mesh.vertex_count());
+    for (size_t v = 0; v < out.size(); ++v) {
+      for (int k = 0; k < 3; ++k) std::memcpy(&out[v][k], &m.mesh.positions[3 * v + k], 4);
+      for (int k = 0; k < 3; ++k) std::memcpy(&out[v][3 + k], &m.mesh.normals[3 * v + k], 4);
+      for (int k = 0; k < 4; ++k) out[v][6 + k] = m.mesh.joints[4 * v + k];
+      for (int k = 0; k < 4; ++k) std::memcpy(&out[v][10 + k], &m.mesh.weights[4 * v + k], 4);
+    }
+    return out;
+  };
+  // The triangles as vertex triples (rotated to start at the smallest), sorted.
+  auto triangles = [](const HandModel& m, const std::vector<Vertex>& vs) {
+    std::vector<std::array<Vertex, 3>> out;
+    for (size_t t = 0; t < m.mesh.triangle_count(); ++t) {
+      std::array<Vertex, 3> tri = {vs[m.mesh.indices[3 * t]], vs[m.mesh.indices[3 * t + 1]], vs[m.mesh.indices[3 * t + 2]]};
+      std::rotate(tri.begin(), std::min_element(tri.begin(), tri.end()), tri.end());
+      out.push_back(tri);
+    }
+    std::sort(out.begin(), out.end());
+    return out;
+  };
+  for (const size_t max_part : {size_t{0}, model.mesh.vertex_count() / 3 + 1}) {
+    DracoOptions one, per_attribute;
+    one.max_part_vertices = per_attribute.max_part_vertices = max_part;
+    per_attribute.one_connectivity = false;
+    const std::vector<uint8_t> glb_one = io::EncodeHandModelGlb(model, one);
+    const std::vector<uint8_t> glb_per = io::EncodeHandModelGlb(model, per_attribute);
+    EXPECT_NE(glb_one, glb_per) << "the two codings differ in their streams";
+    EXPECT_EQ(GltfJson(glb_one)["meshes"][0]["primitives"].size(), max_part ? 3u : 1u);
+    const HandModel a = io::DecodeHandModelGlb(glb_one, "one.glb");
+    const HandModel b = io::DecodeHandModelGlb(glb_per, "per-attribute.glb");
+    ASSERT_EQ(a.mesh.vertex_count(), b.mesh.vertex_count()) << max_part;
+    ASSERT_EQ(a.mesh.triangle_count(), b.mesh.triangle_count()) << max_part;
+    std::vector<Vertex> va = vertices(a), vb = vertices(b);
+    EXPECT_EQ(triangles(a, va), triangles(b, vb)) << "the same triangles of the same decoded vertices, " << max_part;
+    std::sort(va.begin(), va.end());
+    std::sort(vb.begin(), vb.end());
+    EXPECT_EQ(va, vb) << max_part;
+    ExpectSameSkeleton(a, b, 0.0);
+    EXPECT_EQ(a.extras_json, b.extras_json);
+  }
 }
 
 TEST(GltfWriter, PlainBuffersRoundTripExactly) {

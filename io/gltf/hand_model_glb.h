@@ -49,6 +49,9 @@ struct DracoOptions {
                                        // position grid), each its own Draco stream: Draco's encoder holds ~500
                                        // bytes per vertex of what it encodes; 0: always one primitive
   unsigned encode_threads = 0;         // parts encoded at once (0: one per core); memory ~ threads x part
+  bool one_connectivity = true;        // every attribute coded along the positions' connectivity (Draco's
+                                       // split_mesh_on_seams; handrig's meshes have no attribute seams):
+                                       // false is Draco's default below speed 6, a corner table per attribute
 };
 
 // Most primitives a model is split into (larger parts beyond this).

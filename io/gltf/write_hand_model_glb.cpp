@@ -328,6 +328,10 @@ EncodedPart EncodePart(draco::Mesh& mesh, const DracoOptions& options, int posit
   }
   draco::ExpertEncoder encoder(mesh);
   encoder.SetTrackEncodedProperties(true);
+  // Every attribute has one value per point (no seams), so all can follow the positions'
+  // connectivity: Draco's default below speed 6 builds and encodes a corner table per attribute
+  // (about a third of the encode's CPU time at 1M vertices), for the same decoded values.
+  if (options.one_connectivity) encoder.options().SetGlobalBool("split_mesh_on_seams", true);
   const int speed = 10 - options.compression_level;
   encoder.SetSpeedOptions(speed, speed);
   encoder.SetAttributeQuantization(att[0], position_bits);
@@ -457,12 +461,12 @@ std::vector<uint8_t> EncodeHandModelGlb(const HandModel& model, const DracoOptio
   if (options.compress) slots = PreferredSkinSlots(in.joints, in.weights, n, model.joints.size());
   const size_t parts = part_of.empty() ? 1 : size_t{*std::max_element(part_of.begin(), part_of.end())} + 1;
 
-  // One part: Draco's glTF encoder encodes the mesh itself. Several: they are encoded here, on
-  // encode_threads threads (each builds its part, encodes it and frees it), and the scene gets a
-  // stand-in per part whose primitive is then pointed at the real stream.
+  // Compressed: the parts (one or several) are encoded here, on encode_threads threads (each
+  // builds its part, encodes it and frees it), and the scene gets a stand-in per part whose
+  // primitive is then pointed at the real stream. Plain: Draco's glTF encoder writes the mesh.
   std::vector<std::unique_ptr<draco::Mesh>> meshes;
-  std::vector<EncodedPart> part_streams(parts > 1 ? parts : 0);
-  if (parts > 1) {
+  std::vector<EncodedPart> part_streams(options.compress ? parts : 0);
+  if (options.compress) {
     const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
     const unsigned threads =
         static_cast<unsigned>(std::min<size_t>(parts, options.encode_threads ? options.encode_threads : cores));
@@ -488,7 +492,7 @@ std::vector<uint8_t> EncodeHandModelGlb(const HandModel& model, const DracoOptio
     }
   }
   for (size_t part = 0; part < parts; ++part) {
-    auto mesh = parts > 1 ? StandIn() : MakeDracoPart(in, normals_in, part_of, 0, model.joints.size(), slots, lo, hi);
+    auto mesh = options.compress ? StandIn() : MakeDracoPart(in, normals_in, part_of, 0, model.joints.size(), slots, lo, hi);
     mesh->SetName(kNamePlaceholder);
     if (options.compress) {
       draco::DracoCompressionOptions draco_options;
