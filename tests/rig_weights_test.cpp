@@ -6,6 +6,8 @@
 #include <cmath>
 #include <cstdio>
 #include <numeric>
+#include <set>
+#include <string>
 
 #include "compute/rig/hand_model.h"
 #include "compute/rig/rig_error.h"
@@ -87,6 +89,64 @@ TEST(VertexGraph, NeighboursAreSymmetricDistinctAndMeasured) {
   EXPECT_EQ(row(3), (std::vector<std::pair<uint32_t, uint32_t>>{{0, 100}, {2, 100}}));
   EXPECT_THROW(BuildVertexGraph(p, std::vector<uint32_t>{0, 1, 4}, 1e-5f), RigError);
   EXPECT_THROW(BuildVertexGraph(p, std::vector<uint32_t>{0, 1}, 1e-5f), RigError);
+}
+
+// Large enough for several triangle ranges (65536 triangles each at least): the rows do not
+// depend on the thread count and equal a plain edge set's; a bad index in a later range is
+// still reported as the first one.
+TEST(VertexGraph, ParallelRowsEqualAnEdgeSetOnAnyThreadCount) {
+  const uint32_t side = 300;  // 90k vertices, 179k triangles
+  std::vector<float> p;
+  for (uint32_t y = 0; y < side; ++y) {
+    for (uint32_t x = 0; x < side; ++x) p.insert(p.end(), {x * 2e-4f, y * 2e-4f, ((x * 7 + y * 3) % 5) * 1e-5f});
+  }
+  std::vector<uint32_t> idx;
+  for (uint32_t y = 0; y + 1 < side; ++y) {
+    for (uint32_t x = 0; x + 1 < side; ++x) {
+      const uint32_t a = y * side + x, b = a + 1, c = a + side, d = c + 1;
+      // Alternate diagonals, and triangles out of vertex order (rows must not depend on it).
+      if ((x + y) % 2) {
+        idx.insert(idx.end(), {a, b, d, a, d, c});
+      } else {
+        idx.insert(idx.end(), {c, a, b, b, d, c});
+      }
+    }
+  }
+  std::set<std::pair<uint32_t, uint32_t>> edges;
+  for (size_t t = 0; t < idx.size(); t += 3) {
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t u = idx[t + k], v = idx[t + (k + 1) % 3];
+      edges.insert({u, v});
+      edges.insert({v, u});
+    }
+  }
+  const VertexGraph one = BuildVertexGraph(p, idx, 1e-5f, 1);
+  ASSERT_EQ(one.edge_count(), edges.size());
+  size_t e = 0;
+  for (const auto& [u, v] : edges) {
+    ASSERT_GE(e, one.offsets[u]);
+    ASSERT_LT(e, one.offsets[u + 1]);
+    ASSERT_EQ(one.neighbour(e), v) << "edge " << e;
+    const double dx = p[3 * v] - p[3 * u], dy = p[3 * v + 1] - p[3 * u + 1], dz = p[3 * v + 2] - p[3 * u + 2];
+    EXPECT_EQ(one.length(e), static_cast<uint32_t>(std::round(std::sqrt(dx * dx + dy * dy + dz * dz) / 1e-5)));
+    ++e;
+  }
+  for (unsigned threads : {2u, 3u, 8u}) {
+    const VertexGraph g = BuildVertexGraph(p, idx, 1e-5f, threads);
+    EXPECT_EQ(g.offsets, one.offsets) << threads;
+    EXPECT_EQ(g.neighbours, one.neighbours) << threads;
+  }
+  idx[idx.size() - 2] = side * side;  // in the last range
+  idx[idx.size() - 4] = side * side + 5;
+  try {
+    BuildVertexGraph(p, idx, 1e-5f, 2);
+    ADD_FAILURE() << "no error";
+  } catch (const RigError& err) {
+    EXPECT_NE(std::string(err.what()).find("triangle " + std::to_string(idx.size() / 3 - 2) + " uses vertex " +
+                                           std::to_string(side * side + 5)),
+              std::string::npos)
+        << err.what();
+  }
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -337,10 +337,15 @@ void SkinWeightsJob::Run(unsigned threads) const {
 
   t0 = Clock::now();
   if (use_connectivity) {
-    ParallelFor(kMaxSkinGroups, threads, [&](size_t b, size_t e, unsigned) {
-      for (size_t g = b; g < e; ++g) {
-        if (st.seeds[g] > 0) GroupDistances(static_cast<uint32_t>(g), d, graph_offsets, graph_edges, reach);
-      }
+    // One group per item, the most seeded first: the palm's sweep is the longest, and contiguous
+    // ranges of groups left one core idle for most of it. Groups write their own distances only.
+    std::vector<uint32_t> order;
+    for (uint32_t g = 0; g < kMaxSkinGroups; ++g) {
+      if (st.seeds[g] > 0) order.push_back(g);
+    }
+    std::stable_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return st.seeds[a] > st.seeds[b]; });
+    ParallelForEach(order.size(), threads, [&](size_t i, unsigned) {
+      GroupDistances(order[i], d, graph_offsets, graph_edges, reach);
     });
   }
   st.distance_ms = Ms(t0);
