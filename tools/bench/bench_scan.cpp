@@ -3,8 +3,8 @@
 // process of its own: wall time (median) and peak RSS (wait4's ru_maxrss), the rig's stage times
 // from its report, and the model's size against draco_encoder's for positions + normals.
 //   bench_scan [--sizes 1,5] [--repeat 3] [--target-vertices 100000] [--keep DIR] [--baseline-handrig BIN]
-// --baseline-handrig adds the landmarks row of another handrig binary (an earlier build), its runs
-// interleaved with the others', for a before/after in one run.
+// --baseline-handrig adds the landmarks and `rig -o` rows of another handrig binary (an earlier
+// build), its runs interleaved with the others', for a before/after in one run.
 // Sizes are millions of vertices of `handrig generate` scans (seed 7, paper frame).
 #include <fcntl.h>
 #include <spawn.h>
@@ -106,7 +106,7 @@ int main(int argc, char** argv) {
   app.add_option("--target-vertices", target_vertices, "playback copy of the `rig -o --target-vertices` row");
   app.add_option("--keep", keep, "work folder to keep (default: a temporary one, removed)");
   app.add_option("--handrig", handrig, "the handrig binary");
-  app.add_option("--baseline-handrig", baseline, "also time the landmarks of this handrig binary (an earlier build), interleaved");
+  app.add_option("--baseline-handrig", baseline, "also time the landmarks and `rig -o` of this handrig binary (an earlier build), interleaved");
   app.add_option("--draco-encoder", draco, "the draco_encoder binary");
   app.add_flag("-v", verbose, "show the commands' output");
   CLI11_PARSE(app, argc, argv);
@@ -143,6 +143,10 @@ int main(int argc, char** argv) {
     };
     if (!baseline.empty()) {
       commands.insert(commands.begin() + 3, {"landmarks_baseline", {baseline, "-q", "rig", scan.string(), "--report", report}});
+      // The baseline's model to its own file: the size row is this build's.
+      const std::string baseline_model = (dir / "baseline.glb").string();
+      commands.insert(commands.begin() + 5,
+                      {"model_baseline", {baseline, "-q", "rig", scan.string(), "-o", baseline_model, "--report", report}});
     }
     for (int r = 0; r < repeat; ++r) {
       for (const auto& [name, args] : commands) {
@@ -184,6 +188,7 @@ int main(int argc, char** argv) {
     row("landmarks only (`rig --report`)", cells["landmarks"]);
     if (!baseline.empty()) row("landmarks only, baseline binary", cells["landmarks_baseline"]);
     row("`rig -o --report`", cells["model"]);
+    if (!baseline.empty()) row("`rig -o --report`, baseline binary", cells["model_baseline"]);
     row(("`rig -o --report --target-vertices " + target + "`").c_str(), cells["model_playback"]);
     stages << "| " << label << " | ";
     const json& report_json = cells["model_playback"].report;
