@@ -6,6 +6,7 @@
 
 #include <cmath>
 
+#include "compute/rig/hand_model.h"
 #include "compute/rig/rig_error.h"
 #include "tests/rig_test_hands.h"
 #include "tests/vulkan_test.h"
@@ -54,6 +55,8 @@ TEST(RigHand, BothLayoutsFromTheSameScan) {
     EXPECT_EQ(r.model.name, "left");
     EXPECT_FALSE(r.playback.has_value());
     EXPECT_EQ(r.model.mesh.indices, hand.mesh.indices);  // the scan's triangles, unchanged
+    // Made beside the skin weights: the same bits as computed after them.
+    EXPECT_EQ(r.model.mesh.normals, ModelNormals(r.model.mesh.positions, hand.mesh.indices));
   }
 }
 

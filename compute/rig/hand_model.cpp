@@ -40,12 +40,20 @@ std::vector<io::ModelJoint> MakeModelJoints(const Skeleton& skeleton, io::Skelet
   return joints;
 }
 
+std::vector<float> ModelNormals(std::span<const float> positions, std::span<const uint32_t> indices) {
+  std::vector<float> normals(positions.size());
+  // glTF wants unit normals everywhere: a vertex in no triangle faces the back of the hand.
+  ComputeVertexNormals(positions, indices, normals, {0.0f, 1.0f, 0.0f});
+  return normals;
+}
+
 io::HandModel MakeHandModel(const Skeleton& skeleton, io::SkeletonLayout layout, std::vector<float> positions,
                             std::vector<uint32_t> indices, std::vector<uint16_t> joints, std::vector<float> weights,
-                            std::string name, std::string extras_json) {
+                            std::string name, std::string extras_json, std::vector<float> normals) {
   const size_t n = positions.size() / 3;
-  if (positions.size() % 3 != 0 || indices.size() % 3 != 0 || joints.size() != 4 * n || weights.size() != 4 * n) {
-    throw RigError("hand model: positions, joints and weights do not match (" + std::to_string(n) + " vertices)");
+  if (positions.size() % 3 != 0 || indices.size() % 3 != 0 || joints.size() != 4 * n || weights.size() != 4 * n ||
+      (!normals.empty() && normals.size() != positions.size())) {
+    throw RigError("hand model: positions, normals, joints and weights do not match (" + std::to_string(n) + " vertices)");
   }
   for (uint16_t j : joints) {
     if (j >= kJointCount) throw RigError("hand model: joint index " + std::to_string(j) + " is not a skin joint");
@@ -58,9 +66,7 @@ io::HandModel MakeHandModel(const Skeleton& skeleton, io::SkeletonLayout layout,
     if (indices[t] >= n)
       throw RigError("hand model: triangle " + std::to_string(t / 3) + " uses a vertex out of range");
   }
-  model.mesh.normals.resize(positions.size());
-  // glTF wants unit normals everywhere: a vertex in no triangle faces the back of the hand.
-  ComputeVertexNormals(positions, indices, model.mesh.normals, {0.0f, 1.0f, 0.0f});
+  model.mesh.normals = normals.empty() ? ModelNormals(positions, indices) : std::move(normals);
   model.mesh.positions = std::move(positions);
   model.mesh.indices = std::move(indices);
   model.mesh.joints = std::move(joints);

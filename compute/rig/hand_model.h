@@ -19,11 +19,16 @@ std::vector<float> ToModelSpace(const Skeleton& skeleton, std::span<const float>
 // the parent (WebXR: the hand-space poses, all under the model root), column-major inverse binds.
 std::vector<io::ModelJoint> MakeModelJoints(const Skeleton& skeleton, io::SkeletonLayout layout);
 
+// The model's vertex normals: area-weighted, +y (the back of the hand) for a vertex in no
+// triangle. Indices must be < positions.size() / 3 (checked by the caller).
+std::vector<float> ModelNormals(std::span<const float> positions, std::span<const uint32_t> indices);
+
 // positions in model space (m); joints/weights 4 per vertex, joint indices in WebXR order (the
-// skin's joint order). Normals are computed (+y, the back of the hand, for a vertex in no
-// triangle). Throws RigError on inconsistent arrays.
+// skin's joint order). Normals: ModelNormals of the same positions and indices, computed here
+// when empty (RigHand computes them beside the skin weights). Throws RigError on inconsistent
+// arrays.
 io::HandModel MakeHandModel(const Skeleton& skeleton, io::SkeletonLayout layout, std::vector<float> positions,
                             std::vector<uint32_t> indices, std::vector<uint16_t> joints, std::vector<float> weights,
-                            std::string name, std::string extras_json = "{}");
+                            std::string name, std::string extras_json = "{}", std::vector<float> normals = {});
 
 }  // namespace handrig

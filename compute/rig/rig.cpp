@@ -1,6 +1,7 @@
 #include "compute/rig/rig.h"
 
 #include <chrono>
+#include <future>
 
 #include "compute/rig/hand_model.h"
 #include "compute/rig/rig_error.h"
@@ -28,6 +29,12 @@ RiggedHand RigHand(engine::Context* ctx, const io::Mesh& scan, const HandLandmar
   const VertexGraph graph = BuildVertexGraph(positions, scan.indices, job.distance_unit, options.threads);
   r.graph_ms = Ms(t0);
 
+  // The model's normals and its copy of the indices need only the mesh (whose indices the graph
+  // has checked): made on a thread of their own while the skin weights run, which leave a core
+  // idle in their serial parts (and all of them on a GPU).
+  std::future<std::pair<std::vector<float>, std::vector<uint32_t>>> normals_and_indices =
+      std::async(std::launch::async, [&] { return std::make_pair(ModelNormals(positions, scan.indices), scan.indices); });
+
   t0 = Clock::now();
   const size_t n = scan.vertex_count();
   std::vector<uint16_t> joints(4 * n);
@@ -50,8 +57,9 @@ RiggedHand RigHand(engine::Context* ctx, const io::Mesh& scan, const HandLandmar
   r.weights_ms = Ms(t0);
 
   t0 = Clock::now();
-  r.model = MakeHandModel(r.skeleton, options.layout, std::move(positions), scan.indices, std::move(joints),
-                          std::move(weights), options.name, options.extras_json);
+  auto [normals, indices] = normals_and_indices.get();
+  r.model = MakeHandModel(r.skeleton, options.layout, std::move(positions), std::move(indices), std::move(joints),
+                          std::move(weights), options.name, options.extras_json, std::move(normals));
   r.model_ms = Ms(t0);
 
   if (options.playback_vertices > 0) {
