@@ -83,6 +83,41 @@ TEST_F(RigHandGpuTest, GpuWeightsAndAPlaybackMesh) {
   }
 }
 
+// The playback copy's simplification started with the rig and finished later (what `rig -o
+// --target-vertices` does, beside the full model's encoding) is the copy made from the finished
+// model, bit for bit.
+TEST(RigHand, PlaybackSimplifiedInTheBackgroundIsTheSameCopy) {
+  const synth::GeneratedHand& hand = test::CachedHand(60'000);
+  RigHandOptions o;
+  o.threads = 2;
+  o.playback_vertices = 12'000;
+  o.playback_in_background = true;
+  RiggedHand r = RigHand(nullptr, hand.mesh, *hand.truth, o);
+  EXPECT_FALSE(r.playback.has_value());
+  ASSERT_TRUE(r.playback_triangles.valid());
+  SimplifyReport background_report, serial_report;
+  const io::HandModel background = FinishPlaybackModel(r, &background_report);
+  const io::HandModel serial = MakePlaybackModel(r.model, o.playback_vertices, &serial_report);
+  EXPECT_EQ(background.name, serial.name);
+  EXPECT_EQ(background.mesh.positions, serial.mesh.positions);
+  EXPECT_EQ(background.mesh.normals, serial.mesh.normals);
+  EXPECT_EQ(background.mesh.indices, serial.mesh.indices);
+  EXPECT_EQ(background.mesh.joints, serial.mesh.joints);
+  EXPECT_EQ(background.mesh.weights, serial.mesh.weights);
+  EXPECT_EQ(background_report.source_vertex, serial_report.source_vertex);
+  EXPECT_EQ(background_report.passes, serial_report.passes);
+  EXPECT_EQ(background_report.error, serial_report.error);
+  EXPECT_NEAR(static_cast<double>(background.mesh.vertex_count()), 12'000.0, 600.0);
+  EXPECT_GT(r.simplify_ms, 0.0);
+  EXPECT_THROW(FinishPlaybackModel(r), RigError) << "a second finish has no simplification to wait for";
+  // Without playback_in_background RigHand finishes it itself: the same copy.
+  o.playback_in_background = false;
+  const RiggedHand direct = RigHand(nullptr, hand.mesh, *hand.truth, o);
+  ASSERT_TRUE(direct.playback.has_value());
+  EXPECT_EQ(direct.playback->mesh.indices, serial.mesh.indices);
+  EXPECT_EQ(direct.playback->mesh.weights, serial.mesh.weights);
+}
+
 TEST(RigHand, BadInputsSayWhatIsWrong) {
   const synth::GeneratedHand& hand = test::CachedHand(20'000);
   io::Mesh cloud = hand.mesh;

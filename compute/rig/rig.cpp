@@ -23,6 +23,15 @@ RiggedHand RigHand(engine::Context* ctx, const io::Mesh& scan, const HandLandmar
   std::vector<float> positions = ToModelSpace(r.skeleton, scan.positions);
   const std::vector<SkinBone> bones = MakeSkinBones(r.skeleton, positions, options.bones);
   r.skeleton_ms = Ms(t0);
+  // The playback copy's simplification needs only the surface in model space: from here on it runs
+  // beside the rest on a thread of its own, with its own copy of the surface (it may outlive this
+  // call). Its errors come out of the future.
+  if (options.playback_vertices > 0) {
+    r.playback_triangles = std::async(std::launch::async, [surface = positions, indices = scan.indices,
+                                                           target = options.playback_vertices] {
+      return SimplifyTriangles(surface, indices, target);
+    });
+  }
 
   t0 = Clock::now();
   SkinWeightsJob job;
@@ -62,22 +71,36 @@ RiggedHand RigHand(engine::Context* ctx, const io::Mesh& scan, const HandLandmar
                           std::move(weights), options.name, options.extras_json, std::move(normals));
   r.model_ms = Ms(t0);
 
-  if (options.playback_vertices > 0) {
-    t0 = Clock::now();
-    r.playback = MakePlaybackModel(r.model, options.playback_vertices, &r.playback_report);
-    r.simplify_ms = Ms(t0);
+  if (options.playback_vertices > 0 && !options.playback_in_background) {
+    r.playback = FinishPlaybackModel(r, &r.playback_report);
   }
   return r;
 }
 
-io::HandModel MakePlaybackModel(const io::HandModel& full, size_t target_vertices, SimplifyReport* report) {
+namespace {
+io::HandModel PlaybackOf(const io::HandModel& full, io::ModelMesh mesh) {
   io::HandModel playback;
   playback.name = full.name + "-playback";
   playback.layout = full.layout;
   playback.joints = full.joints;
   playback.extras_json = full.extras_json;
-  playback.mesh = SimplifySkinnedMesh(full.mesh, target_vertices, report);
+  playback.mesh = std::move(mesh);
   return playback;
+}
+}  // namespace
+
+io::HandModel FinishPlaybackModel(RiggedHand& rigged, SimplifyReport* report) {
+  if (!rigged.playback_triangles.valid()) throw RigError("rig: no playback simplification was started");
+  SimplifiedTriangles triangles = rigged.playback_triangles.get();
+  const auto t0 = Clock::now();
+  const double simplify_ms = triangles.ms;
+  io::HandModel playback = PlaybackOf(rigged.model, SkinnedCopy(rigged.model.mesh, std::move(triangles), report));
+  rigged.simplify_ms = simplify_ms + Ms(t0);  // its own time, not the wait
+  return playback;
+}
+
+io::HandModel MakePlaybackModel(const io::HandModel& full, size_t target_vertices, SimplifyReport* report) {
+  return PlaybackOf(full, SimplifySkinnedMesh(full.mesh, target_vertices, report));
 }
 
 }  // namespace handrig

@@ -2,6 +2,7 @@
 // skeleton, the vertex graph, the skin weights on the GPU (or the CPU reference), the model.
 #pragma once
 
+#include <future>
 #include <optional>
 #include <string>
 
@@ -22,6 +23,8 @@ struct RigHandOptions {
   SkinBoneOptions bones;                                   // blend widths
   uint32_t smoothing_iterations = 2;                       // weight smoothing rounds
   size_t playback_vertices = 0;                            // > 0: also a playback mesh of about this many vertices
+  bool playback_in_background = false;                     // with playback_vertices: return while its simplification
+                                                           // still runs (FinishPlaybackModel completes it)
   std::string name = "hand";                               // model name
   std::string extras_json = "{}";                          // stored with the model
   unsigned threads = 0;                                    // CPU threads (0: all)
@@ -31,9 +34,10 @@ struct RiggedHand {
   Skeleton skeleton;
   io::HandModel model;                    // full resolution
   std::optional<io::HandModel> playback;  // simplified copy (same joints), when asked for
+  std::future<SimplifiedTriangles> playback_triangles;  // playback_in_background: its simplification, still running
   SimplifyReport playback_report;
   SkinWeightsStats weights;
-  double skeleton_ms = 0, graph_ms = 0, weights_ms = 0, model_ms = 0, simplify_ms = 0;  // wall clock
+  double skeleton_ms = 0, graph_ms = 0, weights_ms = 0, model_ms = 0, simplify_ms = 0;  // wall clock (simplify: its thread's)
 };
 
 // ctx == nullptr runs the CPU reference of the skin weights. Throws RigError (bad landmarks or
@@ -45,5 +49,11 @@ RiggedHand RigHand(engine::Context* ctx, const io::Mesh& scan, const HandLandmar
 // name + "-playback"). Needs only the finished model, so a caller may run it beside the full
 // model's encoding (RigHand runs it itself when RigHandOptions::playback_vertices > 0).
 io::HandModel MakePlaybackModel(const io::HandModel& full, size_t target_vertices, SimplifyReport* report = nullptr);
+
+// The playback copy whose simplification RigHand started (playback_in_background: it needs only
+// the surface, so it runs from the skeleton on, beside the vertex graph, the skin weights and
+// whatever the caller does next): waits for it, then carries the skin over. The same model as
+// MakePlaybackModel(rigged.model, playback_vertices). Rethrows the simplification's error.
+io::HandModel FinishPlaybackModel(RiggedHand& rigged, SimplifyReport* report = nullptr);
 
 }  // namespace handrig

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <numeric>
 #include <string>
@@ -13,27 +14,34 @@
 
 namespace handrig {
 
-io::ModelMesh SimplifySkinnedMesh(const io::ModelMesh& full, size_t target_vertices, SimplifyReport* report,
-                                  size_t sloppy_above_triangles) {
+namespace {
+void CheckSkinnedMesh(const io::ModelMesh& full) {
   const size_t n = full.vertex_count();
   if (full.positions.size() % 3 != 0 || full.normals.size() != full.positions.size() || full.indices.size() % 3 != 0 ||
       full.joints.size() != 4 * n || full.weights.size() != 4 * n) {
     throw RigError("simplify: the mesh's positions, normals, joints and weights do not match its " + std::to_string(n) +
                    " vertices");
   }
-  for (uint32_t i : full.indices) {
+}
+}  // namespace
+
+SimplifiedTriangles SimplifyTriangles(std::span<const float> positions, std::span<const uint32_t> indices,
+                                      size_t target_vertices, size_t sloppy_above_triangles) {
+  const size_t n = positions.size() / 3;
+  if (positions.size() % 3 != 0 || indices.size() % 3 != 0) {
+    throw RigError("simplify: positions or indices are not whole vertices and triangles");
+  }
+  for (uint32_t i : indices) {
     if (i >= n) throw RigError("simplify: an index refers to vertex " + std::to_string(i) + " of " + std::to_string(n));
   }
   if (target_vertices < 4) throw RigError("simplify: target of " + std::to_string(target_vertices) + " vertices is below 4");
-  SimplifyReport rep;
+  const auto t0 = std::chrono::steady_clock::now();
+  SimplifiedTriangles rep;
   if (target_vertices >= n) {
-    rep.vertices = n;
-    rep.triangles = full.triangle_count();
-    rep.source_vertex.resize(n);
-    std::iota(rep.source_vertex.begin(), rep.source_vertex.end(), 0u);
-    if (report) *report = std::move(rep);
-    return full;
+    rep.all = true;
+    return rep;
   }
+  const size_t triangle_count = indices.size() / 3;
 
   // A large mesh is first thinned by vertex clustering (meshopt_simplifySloppy: one pass, little
   // memory) to four times the target, its vertices compacted, then simplified as below: a fraction
@@ -45,12 +53,12 @@ io::ModelMesh SimplifySkinnedMesh(const io::ModelMesh& full, size_t target_verti
   std::vector<uint32_t> base_to_full;     // base vertex -> full vertex
   double sloppy_error = 0.0;
   const size_t target_triangles = target_vertices * 2;
-  if (full.triangle_count() > sloppy_above_triangles && full.triangle_count() > 4 * target_triangles) {
+  if (triangle_count > sloppy_above_triangles && triangle_count > 4 * target_triangles) {
     const size_t keep = std::max(sloppy_above_triangles / 2, 4 * target_triangles);
-    base_indices.resize(full.indices.size());
+    base_indices.resize(indices.size());
     float e = 0.0f;
-    const size_t kept = meshopt_simplifySloppy(base_indices.data(), full.indices.data(), full.indices.size(),
-                                               full.positions.data(), n, 3 * sizeof(float), 3 * keep, 1.0f, &e);
+    const size_t kept = meshopt_simplifySloppy(base_indices.data(), indices.data(), indices.size(),
+                                               positions.data(), n, 3 * sizeof(float), 3 * keep, 1.0f, &e);
     base_indices.resize(kept);
     std::vector<uint32_t> remap(n);
     const size_t m = meshopt_optimizeVertexFetchRemap(remap.data(), base_indices.data(), base_indices.size(), n);
@@ -61,7 +69,7 @@ io::ModelMesh SimplifySkinnedMesh(const io::ModelMesh& full, size_t target_verti
       for (size_t v = 0; v < n; ++v) {
         if (remap[v] == ~0u) continue;
         base_to_full[remap[v]] = static_cast<uint32_t>(v);
-        std::copy_n(&full.positions[3 * v], 3, &base_positions[3 * size_t{remap[v]}]);
+        std::copy_n(&positions[3 * v], 3, &base_positions[3 * size_t{remap[v]}]);
       }
       sloppy_error = e;
       rep.sloppy_triangles = base_indices.size() / 3;
@@ -69,8 +77,8 @@ io::ModelMesh SimplifySkinnedMesh(const io::ModelMesh& full, size_t target_verti
       base_indices.clear();
     }
   }
-  const std::vector<uint32_t>& in_indices = base_indices.empty() ? full.indices : base_indices;
-  const std::vector<float>& in_positions = base_positions.empty() ? full.positions : base_positions;
+  const std::span<const uint32_t> in_indices = base_indices.empty() ? indices : std::span<const uint32_t>(base_indices);
+  const std::span<const float> in_positions = base_positions.empty() ? positions : std::span<const float>(base_positions);
   const size_t in_n = in_positions.size() / 3;
 
   // A closed surface has about two triangles per vertex: aim there, then correct once.
@@ -131,6 +139,34 @@ io::ModelMesh SimplifySkinnedMesh(const io::ModelMesh& full, size_t target_verti
     rep.dropped_triangles = count / 3 - kept;
     out.resize(3 * kept);
   }
+  // Errors relative to the extent; the two passes' add up (a bound on the chain).
+  rep.error = (static_cast<double>(error) + sloppy_error) *
+              static_cast<double>(meshopt_simplifyScale(positions.data(), n, 3 * sizeof(float)));
+  rep.indices = std::move(out);
+  rep.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return rep;
+}
+
+io::ModelMesh SkinnedCopy(const io::ModelMesh& full, SimplifiedTriangles triangles, SimplifyReport* report) {
+  CheckSkinnedMesh(full);
+  const size_t n = full.vertex_count();
+  SimplifyReport rep;
+  if (triangles.all) {
+    rep.vertices = n;
+    rep.triangles = full.triangle_count();
+    rep.source_vertex.resize(n);
+    std::iota(rep.source_vertex.begin(), rep.source_vertex.end(), 0u);
+    if (report) *report = std::move(rep);
+    return full;
+  }
+  std::vector<uint32_t>& out = triangles.indices;
+  for (uint32_t i : out) {
+    if (i >= n) throw RigError("simplify: a simplified triangle refers to vertex " + std::to_string(i) + " of " + std::to_string(n));
+  }
+  rep.passes = triangles.passes;
+  rep.dropped_triangles = triangles.dropped_triangles;
+  rep.sloppy_triangles = triangles.sloppy_triangles;
+  rep.error = triangles.error;
 
   // Compact the kept vertices (in first-use order, which also suits the GPU's vertex fetch).
   std::vector<uint32_t> remap(n);
@@ -165,11 +201,14 @@ io::ModelMesh SimplifySkinnedMesh(const io::ModelMesh& full, size_t target_verti
   }
   rep.vertices = m;
   rep.triangles = s.triangle_count();
-  // Errors relative to the extent; the two passes' add up (a bound on the chain).
-  rep.error = (static_cast<double>(error) + sloppy_error) *
-              static_cast<double>(meshopt_simplifyScale(full.positions.data(), n, 3 * sizeof(float)));
   if (report) *report = std::move(rep);
   return s;
+}
+
+io::ModelMesh SimplifySkinnedMesh(const io::ModelMesh& full, size_t target_vertices, SimplifyReport* report,
+                                  size_t sloppy_above_triangles) {
+  CheckSkinnedMesh(full);
+  return SkinnedCopy(full, SimplifyTriangles(full.positions, full.indices, target_vertices, sloppy_above_triangles), report);
 }
 
 }  // namespace handrig

@@ -7,6 +7,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "io/gltf/hand_model.h"
@@ -32,5 +33,21 @@ struct SimplifyReport {
 inline constexpr size_t kSloppyAboveTriangles = 1'000'000;
 io::ModelMesh SimplifySkinnedMesh(const io::ModelMesh& full, size_t target_vertices, SimplifyReport* report = nullptr,
                                   size_t sloppy_above_triangles = kSloppyAboveTriangles);
+
+// SimplifySkinnedMesh in two halves, so that the costly one, which needs only the surface, can
+// run before the skin exists (RigHand runs it beside the vertex graph and the skin weights).
+// SkinnedCopy(full, SimplifyTriangles(full.positions, full.indices, ...)) is SimplifySkinnedMesh.
+struct SimplifiedTriangles {
+  std::vector<uint32_t> indices;  // kept triangles, in the full mesh's vertex numbers (back-to-back pairs removed)
+  bool all = false;               // the target is at or above the vertex count: the mesh is kept whole
+  double error = 0.0;             // as SimplifyReport's
+  int passes = 0;
+  size_t dropped_triangles = 0, sloppy_triangles = 0;
+  double ms = 0.0;                // wall time SimplifyTriangles took
+};
+SimplifiedTriangles SimplifyTriangles(std::span<const float> positions, std::span<const uint32_t> indices,
+                                      size_t target_vertices, size_t sloppy_above_triangles = kSloppyAboveTriangles);
+// The simplified skinned mesh of `full`, whose positions and indices `triangles` came from.
+io::ModelMesh SkinnedCopy(const io::ModelMesh& full, SimplifiedTriangles triangles, SimplifyReport* report = nullptr);
 
 }  // namespace handrig

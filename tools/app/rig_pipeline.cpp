@@ -128,8 +128,10 @@ RigWork AnalyseScan(const LoadedScan& scan, const RigRequest& request, engine::C
                     : "skin weights computed by the CPU job");
     RigHandOptions options;
     options.layout = request.skeleton == "webxr" ? io::SkeletonLayout::WebXR : io::SkeletonLayout::Nested;
-    // The playback copy is made in FinishScan, beside the full model's Draco encoding.
-    options.playback_vertices = 0;
+    // The playback copy's simplification starts with the rig and runs beside it and the full
+    // model's Draco encoding; FinishScan completes and encodes it.
+    options.playback_vertices = request.target_vertices;
+    options.playback_in_background = true;
     options.name = io::ValidUtf8(std::filesystem::path(scan.path).stem().string());  // as extras["source"]
     options.extras_json = io::ReportToJson(MakeReport(scan, request, result));
     const auto t0 = std::chrono::steady_clock::now();
@@ -159,20 +161,20 @@ RigWork AnalyseScan(const LoadedScan& scan, const RigRequest& request, engine::C
 RigResult FinishScan(const LoadedScan& scan, const RigRequest& request, RigWork work) {
   RigResult result = std::move(work.result);
   if (work.rigged) {
-    // Both encodings before either file: a failure leaves neither. The full model's encode is the
-    // longest single-threaded stage; the playback copy (simplification, then its own encode) needs
-    // only the finished model, so it runs on a second thread beside it.
+    // Both encodings before either file: a failure leaves neither. The playback copy (its
+    // simplification, started by the rig, then the skin carried over and its own encode) runs on
+    // a second thread beside the full model's encode.
     auto t0 = std::chrono::steady_clock::now();
     std::vector<uint8_t> playback;
-    double simplify_ms = 0, playback_encode_ms = 0;
+    double simplify_wait_ms = 0, playback_encode_ms = 0;
     std::exception_ptr playback_error;
     std::thread side;
     if (request.target_vertices > 0) {
       side = std::thread([&] {
         try {
           const auto s0 = std::chrono::steady_clock::now();
-          const io::HandModel copy = MakePlaybackModel(work.rigged->model, request.target_vertices);
-          simplify_ms = Ms(s0);
+          const io::HandModel copy = FinishPlaybackModel(*work.rigged);
+          simplify_wait_ms = Ms(s0);
           const auto e0 = std::chrono::steady_clock::now();
           playback = io::EncodeHandModelGlb(copy, {.compress = request.compress}, &result.playback_stats);
           playback_encode_ms = Ms(e0);
@@ -192,10 +194,14 @@ RigResult FinishScan(const LoadedScan& scan, const RigRequest& request, RigWork 
     if (side.joinable()) side.join();
     if (model_error) std::rethrow_exception(model_error);
     if (playback_error) std::rethrow_exception(playback_error);
+    const double simplify_ms = work.rigged->simplify_ms;
     work.rigged.reset();  // the rig's arrays are no longer needed (a 5M-vertex rig is large)
     result.timings_ms["encode_model"] = Ms(t0);
     if (request.target_vertices > 0) {
+      // The simplification's own time (from the rig on), and how long the encode stage's second
+      // thread still waited for the playback copy (the simplification's rest, the skin carried over).
       result.timings_ms["rig_simplify"] = simplify_ms;
+      result.timings_ms["wait_playback"] = simplify_wait_ms;
       result.timings_ms["encode_playback"] = playback_encode_ms;
     }
     if (request.measure_memory) result.peak_rss_mb["encode"] = TakePeakRssMb();
