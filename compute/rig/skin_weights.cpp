@@ -145,18 +145,18 @@ float SegmentDistance2(const glm::vec3& p, const GpuBone& b) {
 int SeedGroup(const glm::vec3& p, std::span<const GpuBone> bones, float margin2) {
   float best = 3.0e38f;
   uint32_t nearest = 0;
+  float d2[kMaxSkinBones];  // each bone's distance once (the same bits as computing it twice)
   for (uint32_t b = 0; b < bones.size(); ++b) {
-    const float d2 = SegmentDistance2(p, bones[b]);
-    if (d2 < best) {
-      best = d2;
+    d2[b] = SegmentDistance2(p, bones[b]);
+    if (d2[b] < best) {
+      best = d2[b];
       nearest = b;
     }
   }
   float conflict = 3.0e38f;
   const uint32_t mask = bones[nearest].info[2];
-  for (uint32_t b = 0; b < bones.size(); ++b) {
-    const float d2 = SegmentDistance2(p, bones[b]);
-    if ((mask >> b) & 1u) conflict = std::min(conflict, d2);
+  for (uint32_t m = mask & (bones.size() < 32 ? (1u << bones.size()) - 1u : ~0u); m != 0; m &= m - 1) {
+    conflict = std::min(conflict, d2[std::countr_zero(m)]);
   }
   return conflict > margin2 * best ? static_cast<int>(bones[nearest].info[1]) : -1;
 }
