@@ -3,7 +3,7 @@
 // process of its own: wall time (median) and peak RSS (wait4's ru_maxrss), the rig's stage times
 // from its report, and the model's size against draco_encoder's for positions + normals.
 //   bench_scan [--sizes 1,5] [--repeat 3] [--target-vertices 100000] [--keep DIR] [--baseline-handrig BIN]
-// --baseline-handrig adds the landmarks and `rig -o` rows of another handrig binary (an earlier
+// --baseline-handrig adds the landmarks and both `rig -o` rows of another handrig binary (an earlier
 // build), its runs interleaved with the others', for a before/after in one run.
 // Sizes are millions of vertices of `handrig generate` scans (seed 7, paper frame).
 #include <fcntl.h>
@@ -147,6 +147,8 @@ int main(int argc, char** argv) {
       const std::string baseline_model = (dir / "baseline.glb").string();
       commands.insert(commands.begin() + 5,
                       {"model_baseline", {baseline, "-q", "rig", scan.string(), "-o", baseline_model, "--report", report}});
+      commands.push_back({"model_playback_baseline", {baseline, "-q", "rig", scan.string(), "-o", baseline_model, "--report",
+                                                      report, "--target-vertices", target}});
     }
     for (int r = 0; r < repeat; ++r) {
       for (const auto& [name, args] : commands) {
@@ -190,8 +192,9 @@ int main(int argc, char** argv) {
     row("`rig -o --report`", cells["model"]);
     if (!baseline.empty()) row("`rig -o --report`, baseline binary", cells["model_baseline"]);
     row(("`rig -o --report --target-vertices " + target + "`").c_str(), cells["model_playback"]);
+    if (!baseline.empty()) row(("`rig -o --report --target-vertices " + target + "`, baseline binary").c_str(), cells["model_playback_baseline"]);
     stages << "| " << label << " | ";
-    const json& report_json = cells["model_playback"].report;
+    const json& report_json = cells["model_playback"].report;  // this build's (the baseline's run writes its own cell)
     const json timings = report_json.contains("timings_ms") ? report_json["timings_ms"] : json::object();
     for (const auto& [stage, ms] : timings.items()) {
       char part[96];
