@@ -145,18 +145,18 @@ float SegmentDistance2(const glm::vec3& p, const GpuBone& b) {
 int SeedGroup(const glm::vec3& p, std::span<const GpuBone> bones, float margin2) {
   float best = 3.0e38f;
   uint32_t nearest = 0;
+  float d2[kMaxSkinBones];  // each bone's distance once (the same bits as computing it twice)
   for (uint32_t b = 0; b < bones.size(); ++b) {
-    const float d2 = SegmentDistance2(p, bones[b]);
-    if (d2 < best) {
-      best = d2;
+    d2[b] = SegmentDistance2(p, bones[b]);
+    if (d2[b] < best) {
+      best = d2[b];
       nearest = b;
     }
   }
   float conflict = 3.0e38f;
   const uint32_t mask = bones[nearest].info[2];
-  for (uint32_t b = 0; b < bones.size(); ++b) {
-    const float d2 = SegmentDistance2(p, bones[b]);
-    if ((mask >> b) & 1u) conflict = std::min(conflict, d2);
+  for (uint32_t m = mask & (bones.size() < 32 ? (1u << bones.size()) - 1u : ~0u); m != 0; m &= m - 1) {
+    conflict = std::min(conflict, d2[std::countr_zero(m)]);
   }
   return conflict > margin2 * best ? static_cast<int>(bones[nearest].info[1]) : -1;
 }
@@ -337,10 +337,15 @@ void SkinWeightsJob::Run(unsigned threads) const {
 
   t0 = Clock::now();
   if (use_connectivity) {
-    ParallelFor(kMaxSkinGroups, threads, [&](size_t b, size_t e, unsigned) {
-      for (size_t g = b; g < e; ++g) {
-        if (st.seeds[g] > 0) GroupDistances(static_cast<uint32_t>(g), d, graph_offsets, graph_edges, reach);
-      }
+    // One group per item, the most seeded first: the palm's sweep is the longest, and contiguous
+    // ranges of groups left one core idle for most of it. Groups write their own distances only.
+    std::vector<uint32_t> order;
+    for (uint32_t g = 0; g < kMaxSkinGroups; ++g) {
+      if (st.seeds[g] > 0) order.push_back(g);
+    }
+    std::stable_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return st.seeds[a] > st.seeds[b]; });
+    ParallelForEach(order.size(), threads, [&](size_t i, unsigned) {
+      GroupDistances(order[i], d, graph_offsets, graph_edges, reach);
     });
   }
   st.distance_ms = Ms(t0);
