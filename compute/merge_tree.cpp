@@ -1,10 +1,11 @@
 #include "compute/merge_tree.h"
 
 #include <algorithm>
-#include <array>
+#include <bit>
 #include <cmath>
+#include <cstring>
 #include <limits>
-#include <numeric>
+#include <memory>
 #include <unordered_map>
 
 #include "compute/ordered_float.h"
@@ -22,67 +23,158 @@ bool MergeTreeJob::Validate() const {
   return true;
 }
 
+namespace {
+
+// Memory for arrays every element of which is written before it is read: no zeroing pass, and
+// each page is first touched by the loop (often parallel) that fills it.
+class Scratch {
+ public:
+  explicit Scratch(size_t n) : n_(n), p_(n ? HugeAllocator<uint32_t>().allocate(n) : nullptr) {}
+  ~Scratch() {
+    if (p_) HugeAllocator<uint32_t>().deallocate(p_, n_);
+  }
+  Scratch(const Scratch&) = delete;
+  Scratch& operator=(const Scratch&) = delete;
+  uint32_t* data() const { return p_; }
+
+ private:
+  size_t n_;
+  uint32_t* p_;
+};
+
+// The sort's 64-bit elements (key << 32 | vertex) in uint32 storage, two words each, so that the
+// same memory serves as uint32 arrays once the sort is done.
+inline uint64_t Load64(const uint32_t* p, size_t i) {
+  uint64_t x;
+  std::memcpy(&x, p + 2 * i, 8);
+  return x;
+}
+inline void Store64(uint32_t* p, size_t i, uint64_t x) { std::memcpy(p + 2 * i, &x, 8); }
+
+constexpr size_t kMinPerRange = size_t{1} << 16;
+
+}  // namespace
+
 void MergeTreeJob::Run() const {
   const uint32_t n = static_cast<uint32_t>(values.size());
   auto in = [&](uint32_t v) { return values[v] >= min_value && (include.empty() || include[v]); };
+  auto key_of = [&](uint32_t v) { return ~OrderedFromFloat(values[v]); };
 
-  // Compact ids for the included vertices.
-  HugeVector<uint32_t> local(n, UINT32_MAX);
-  HugeVector<uint32_t> global;
-  global.reserve(n);
-  for (uint32_t v = 0; v < n; ++v) {
-    if (in(v)) {
-      local[v] = static_cast<uint32_t>(global.size());
-      global.push_back(v);
+  // The included vertices in index order, counted per range, with their keys' range.
+  struct RangeInfo {
+    uint32_t count = 0, key_min = UINT32_MAX, key_max = 0;
+  };
+  const unsigned vranges = ParallelRangeCount(n, threads, kMinPerRange);
+  std::vector<RangeInfo> info(vranges);
+  Scratch rank_store(n);
+  uint32_t* const rank_of = rank_store.data();  // per vertex: its rank in the sweep, UINT32_MAX if left out
+  ParallelFor(n, vranges, [&](size_t b, size_t e, unsigned r) {
+    RangeInfo ri;
+    for (size_t i = b; i < e; ++i) {
+      const uint32_t v = static_cast<uint32_t>(i);
+      if (!in(v)) {
+        rank_of[v] = UINT32_MAX;
+        continue;
+      }
+      rank_of[v] = 0;
+      const uint32_t k = key_of(v);
+      ++ri.count;
+      ri.key_min = std::min(ri.key_min, k);
+      ri.key_max = std::max(ri.key_max, k);
     }
+    info[r] = ri;
+  }, kMinPerRange);
+  uint32_t m = 0, key_min = UINT32_MAX, key_max = 0;
+  std::vector<uint32_t> first(vranges);
+  for (unsigned r = 0; r < vranges; ++r) {
+    first[r] = m;
+    m += info[r].count;
+    key_min = std::min(key_min, info[r].key_min);
+    key_max = std::max(key_max, info[r].key_max);
   }
-  const uint32_t m = static_cast<uint32_t>(global.size());
 
   // Sweep from the highest value down (ties: lower index first, a strict total order): a stable
-  // LSD radix sort of the local ids (already in index order) by descending value, four byte
-  // passes - several times faster than a comparison sort on a million vertices. The four byte
-  // histograms come from one pass; a byte all keys share needs no pass.
-  HugeVector<uint32_t> order(m), scratch(m), key(m), key_scratch(m);
-  std::vector<std::array<uint32_t, 257>> counts(4, std::array<uint32_t, 257>{});
-  for (uint32_t i = 0; i < m; ++i) {
-    order[i] = i;
-    const uint32_t k = ~OrderedFromFloat(values[global[i]]);
-    key[i] = k;
-    for (int d = 0; d < 4; ++d) ++counts[d][((k >> (8 * d)) & 0xff) + 1];
-  }
-  for (int shift = 0; shift < 32; shift += 8) {
-    auto& count = counts[shift / 8];
-    if (m == 0 || count[((key[0] >> shift) & 0xff) + 1] == m) continue;
-    for (int b = 0; b < 256; ++b) count[b + 1] += count[b];
-    for (uint32_t i = 0; i < m; ++i) {
-      const uint32_t slot = count[(key[i] >> shift) & 0xff]++;
-      scratch[slot] = order[i];
-      key_scratch[slot] = key[i];
+  // LSD radix sort of (key, vertex) in index order by descending value. The keys less their
+  // minimum need fewer bits than a float (a Hand norm from a quarter of the top to the top spans
+  // about 25), sorted in as few passes of up to 11 bits; each pass counts and scatters over
+  // ranges in parallel, each range's elements after the previous range's in every bucket
+  // (stable, so the order is the same whatever the thread count).
+  Scratch buf_a(2 * size_t{m} + 2), buf_b(2 * size_t{m} + 2);
+  uint32_t* src = buf_a.data();
+  uint32_t* dst = buf_b.data();
+  ParallelFor(n, vranges, [&](size_t b, size_t e, unsigned r) {
+    uint32_t at = first[r];
+    for (size_t i = b; i < e; ++i) {
+      const uint32_t v = static_cast<uint32_t>(i);
+      if (rank_of[v] == UINT32_MAX) continue;
+      Store64(src, at++, (uint64_t{key_of(v) - key_min} << 32) | v);
     }
-    order.swap(scratch);
-    key.swap(key_scratch);
+  }, kMinPerRange);
+  const int bits = m ? std::bit_width(key_max - key_min) : 0;
+  const int passes = (bits + 10) / 11, width = passes ? (bits + passes - 1) / passes : 0;
+  const uint32_t buckets = 1u << width, mask = buckets - 1;
+  const unsigned sranges = ParallelRangeCount(m, threads, kMinPerRange);
+  std::vector<uint32_t> hist(size_t{sranges} * buckets);
+  for (int p = 0; p < passes; ++p) {
+    const int shift = 32 + p * width;
+    std::fill(hist.begin(), hist.end(), 0);
+    ParallelFor(m, sranges, [&](size_t b, size_t e, unsigned r) {
+      uint32_t* h = hist.data() + size_t{r} * buckets;
+      for (size_t i = b; i < e; ++i) ++h[(Load64(src, i) >> shift) & mask];
+    }, kMinPerRange);
+    // Where each range's share of each bucket goes; a digit all keys share needs no pass.
+    uint32_t at = 0;
+    bool shared = false;
+    for (uint32_t d = 0; d < buckets; ++d) {
+      uint32_t total = 0;
+      for (unsigned r = 0; r < sranges; ++r) {
+        uint32_t& h = hist[size_t{r} * buckets + d];
+        const uint32_t c = h;
+        h = at;
+        at += c;
+        total += c;
+      }
+      shared = shared || total == m;
+    }
+    if (shared) continue;
+    ParallelFor(m, sranges, [&](size_t b, size_t e, unsigned r) {
+      uint32_t* slot = hist.data() + size_t{r} * buckets;
+      for (size_t i = b; i < e; ++i) {
+        const uint64_t x = Load64(src, i);
+        Store64(dst, slot[(x >> shift) & mask]++, x);
+      }
+    }, kMinPerRange);
+    std::swap(src, dst);
   }
-  // From here on a vertex is its rank in the sweep: each vertex's rank (or UINT32_MAX, left out).
-  HugeVector<uint32_t>& rank_of = local;  // reused: local ids are not needed again
-  HugeVector<uint32_t> vertex_at(m);      // rank -> vertex
-  for (uint32_t r = 0; r < m; ++r) {
-    vertex_at[r] = global[order[r]];
-    rank_of[vertex_at[r]] = r;
-  }
-  global = {};
-  order = {};
-  scratch = {};
-  key = {};
-  key_scratch = {};
+  // From here on a vertex is its rank in the sweep. The sort's buffers are reused: `dst` holds
+  // rank -> vertex and then the adjacency's offsets, `src` the adjacency's per-range counts and
+  // then the union-find.
+  uint32_t* const vertex_at = dst;  // [0, m)
+  ParallelFor(m, sranges, [&](size_t b, size_t e, unsigned) {
+    for (size_t r = b; r < e; ++r) {
+      const uint32_t v = static_cast<uint32_t>(Load64(src, r));
+      vertex_at[r] = v;
+      rank_of[v] = static_cast<uint32_t>(r);
+    }
+  }, kMinPerRange);
 
   // Per rank, its neighbours swept before it (lower ranks): all the sweep looks at, in a CSR
   // half the size of the full adjacency. Built over ranges of triangles in parallel, each range's
   // entries after the previous range's, so every list keeps triangle order (which the sweep's
   // events depend on) whatever the thread count.
-  HugeVector<uint32_t> offsets(m + 1, 0);
+  uint32_t* const offsets = dst + m;  // [0, m]
   const size_t tris = indices.size() / 3;
-  const unsigned threads = ParallelRangeCount(tris, 0, 1 << 16);
-  std::vector<HugeVector<uint32_t>> cursor(threads);  // per range: its entries per rank, then where they go
+  const unsigned tranges = ParallelRangeCount(tris, threads, kMinPerRange);
+  std::vector<uint32_t*> cursor(tranges);  // per range: its entries per rank, then where they go
+  std::vector<std::unique_ptr<Scratch>> more;  // ranges beyond the two the sort buffer holds
+  for (unsigned r = 0; r < tranges; ++r) {
+    if (r < 2) {
+      cursor[r] = src + size_t{r} * m;
+    } else {
+      more.push_back(std::make_unique<Scratch>(m));
+      cursor[r] = more.back()->data();
+    }
+  }
   auto for_edges = [&](size_t b, size_t e, auto&& edge) {
     for (size_t t = b; t < e; ++t) {
       const uint32_t r[3] = {rank_of[indices[3 * t]], rank_of[indices[3 * t + 1]], rank_of[indices[3 * t + 2]]};
@@ -92,30 +184,47 @@ void MergeTreeJob::Run() const {
       }
     }
   };
-  ParallelFor(tris, threads, [&](size_t b, size_t e, unsigned ti) {
-    HugeVector<uint32_t>& count = cursor[ti];
-    count.assign(m, 0);
+  ParallelFor(tris, tranges, [&](size_t b, size_t e, unsigned ti) {
+    uint32_t* count = cursor[ti];
+    std::fill(count, count + m, 0u);
     for_edges(b, e, [&](uint32_t hi, uint32_t) { ++count[hi]; });
-  }, 1 << 16);
-  for (uint32_t v = 0; v < m; ++v) {
-    uint32_t at = offsets[v];
-    for (HugeVector<uint32_t>& c : cursor) {
-      const uint32_t k = c[v];
-      c[v] = at;
-      at += k;
+  }, kMinPerRange);
+  // The prefix sum over (rank, range) in two parallel passes over ranges of ranks: each range's
+  // total, then each range's sums from where the ranges before it end.
+  std::vector<uint32_t> range_start(sranges + 1, 0);
+  ParallelFor(m, sranges, [&](size_t b, size_t e, unsigned r) {
+    uint32_t total = 0;
+    for (size_t v = b; v < e; ++v) {
+      for (const uint32_t* c : cursor) total += c[v];
     }
-    offsets[v + 1] = at;
-  }
-  HugeVector<uint32_t> lower(offsets[m]);
-  ParallelFor(tris, threads, [&](size_t b, size_t e, unsigned ti) {
-    uint32_t* fill = cursor[ti].data();
+    range_start[r + 1] = total;
+  }, kMinPerRange);
+  for (unsigned r = 0; r < sranges; ++r) range_start[r + 1] += range_start[r];
+  offsets[0] = 0;
+  ParallelFor(m, sranges, [&](size_t b, size_t e, unsigned r) {
+    uint32_t at = range_start[r];
+    for (size_t v = b; v < e; ++v) {
+      for (uint32_t* c : cursor) {
+        const uint32_t k = c[v];
+        c[v] = at;
+        at += k;
+      }
+      offsets[v + 1] = at;
+    }
+  }, kMinPerRange);
+  Scratch lower_store(offsets[m]);
+  uint32_t* const lower = lower_store.data();
+  ParallelFor(tris, tranges, [&](size_t b, size_t e, unsigned ti) {
+    uint32_t* fill = cursor[ti];
     for_edges(b, e, [&](uint32_t hi, uint32_t lo) { lower[fill[hi]++] = lo; });
-  }, 1 << 16);
-  cursor = {};
+  }, kMinPerRange);
+  more.clear();
 
-  HugeVector<uint32_t> parent(m);  // union-find over ranks
-  HugeVector<uint32_t> top(m);     // per root: its component's maximum (the lowest rank in it)
-  HugeVector<uint32_t> slot(m);    // per maximum (rank): its index in tree.maxima
+  // Union-find over ranks. A component's root is always its maximum (the lowest rank in it: a
+  // merge hangs the lower maximum's root under the higher's), and maxima are born in rank order,
+  // so comparing roots compares maxima. Per root, its index in tree.maxima.
+  uint32_t* const parent = src;
+  uint32_t* const slot = src + m;
   auto find = [&](uint32_t x) {
     uint32_t r = x;
     while (parent[r] != r) r = parent[r];
@@ -131,7 +240,6 @@ void MergeTreeJob::Run() const {
   tree = {};
   for (uint32_t v = 0; v < m; ++v) {
     parent[v] = v;
-    top[v] = v;
     uint32_t root = UINT32_MAX;
     for (uint32_t k = offsets[v]; k < offsets[v + 1]; ++k) {
       const uint32_t ru = find(lower[k]);
@@ -141,10 +249,10 @@ void MergeTreeJob::Run() const {
       }
       if (ru == root) continue;
       // Two components meet at v: the one with the lower maximum (higher rank) ends here.
-      uint32_t hi = root, lo = ru;
-      if (top[lo] < top[hi]) std::swap(hi, lo);
-      tree.events.push_back({vertex_at[v], vertex_at[top[hi]], vertex_at[top[lo]]});
-      tree.persistence[slot[top[lo]]] = values[vertex_at[top[lo]]] - values[vertex_at[v]];
+      const uint32_t hi = std::min(root, ru), lo = std::max(root, ru);
+      const uint32_t hi_max = tree.maxima[slot[hi]], lo_max = tree.maxima[slot[lo]];
+      tree.events.push_back({vertex_at[v], hi_max, lo_max});
+      tree.persistence[slot[lo]] = values[lo_max] - values[vertex_at[v]];
       parent[lo] = hi;
       root = hi;
     }
@@ -162,7 +270,8 @@ void MergeTreeJob::Run() const {
   tree.swept = m;
   tree.final_size.assign(tree.maxima.size(), 0);
   {
-    HugeVector<uint32_t> size(m, 0);
+    uint32_t* const size = offsets;  // the adjacency is done with
+    std::fill(size, size + m, 0u);
     for (uint32_t v = 0; v < m; ++v) ++size[find(v)];
     for (size_t k = 0; k < tree.maxima.size(); ++k) {
       if (!std::isinf(tree.persistence[k])) continue;

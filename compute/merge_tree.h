@@ -31,6 +31,7 @@ struct MergeTreeJob {
   float min_value = -1e30f;           // vertices below are left out (the sweep stops there)
   std::span<const uint8_t> include;   // optional per-vertex mask (0 = left out)
   MergeTree* result = nullptr;        // out
+  unsigned threads = 0;               // for the sort and the adjacency (0: all); the tree does not depend on it
 
   bool Validate() const;
   void Run() const;

@@ -105,6 +105,83 @@ TEST(MergeTree, MinValueAndMaskLeaveVerticesOut) {
   EXPECT_TRUE(tree.events.empty());
 }
 
+// A grid big enough for several ranges of vertices and triangles, with many maxima, ties and
+// values across the sign (the sort's keys then need all 32 bits).
+void RoughGrid(int w, int h, float scale, std::vector<float>& values, std::vector<uint32_t>& indices) {
+  uint32_t state = 12345;
+  auto next = [&] {
+    state = state * 1664525u + 1013904223u;
+    return static_cast<float>(state >> 8) / static_cast<float>(1u << 24);
+  };
+  Grid(w, h, [&](int x, int y) {
+    const float smooth = std::sin(0.05f * x) * std::cos(0.07f * y);
+    return scale * std::round(100.f * (smooth + 0.2f * next())) / 100.f;  // rounded: many equal values
+  }, values, indices);
+}
+
+void ExpectSameTree(const MergeTree& a, const MergeTree& b) {
+  EXPECT_EQ(a.maxima, b.maxima);
+  EXPECT_EQ(a.persistence, b.persistence);
+  EXPECT_EQ(a.final_size, b.final_size);
+  EXPECT_EQ(a.swept, b.swept);
+  ASSERT_EQ(a.events.size(), b.events.size());
+  for (size_t i = 0; i < a.events.size(); ++i) {
+    EXPECT_EQ(a.events[i].saddle, b.events[i].saddle);
+    EXPECT_EQ(a.events[i].survivor, b.events[i].survivor);
+    EXPECT_EQ(a.events[i].absorbed, b.events[i].absorbed);
+  }
+}
+
+TEST(MergeTree, ParallelSortAndAdjacencyGiveTheSerialTree) {
+  std::vector<float> values;
+  std::vector<uint32_t> indices;
+  RoughGrid(600, 600, 1e3f, values, indices);  // 360k vertices: several ranges of 64k
+  std::vector<uint8_t> mask(values.size(), 1);
+  for (size_t i = 0; i < mask.size(); i += 7) mask[i] = 0;
+  for (const float min_value : {-1e30f, 100.f}) {
+    MergeTree serial, parallel;
+    MergeTreeJob job{values, indices, min_value, mask, &serial, 1};
+    job.Run();
+    ASSERT_GT(serial.events.size(), 100u);
+    for (const unsigned threads : {2u, 3u, 5u}) {
+      job.threads = threads;
+      job.result = &parallel;
+      job.Run();
+      ExpectSameTree(serial, parallel);
+    }
+    // The sweep goes down: saddles in decreasing value, the first maximum the highest vertex.
+    for (size_t i = 1; i < serial.events.size(); ++i) {
+      EXPECT_GE(values[serial.events[i - 1].saddle], values[serial.events[i].saddle]);
+    }
+    float top = -1e30f;
+    for (size_t v = 0; v < values.size(); ++v) {
+      if (mask[v] && values[v] >= min_value) top = std::max(top, values[v]);
+    }
+    EXPECT_EQ(values[serial.maxima[0]], top);
+  }
+}
+
+TEST(MergeTree, KeysOfEverySignAndMagnitudeSortInValueOrder) {
+  std::vector<float> values;
+  std::vector<uint32_t> indices;
+  RoughGrid(80, 80, 1.f, values, indices);
+  // Spread the values over many binades and both signs.
+  for (float& v : values) v = v >= 0 ? std::ldexp(1.f, static_cast<int>(40 * v)) : -std::ldexp(1.f, static_cast<int>(-40 * v));
+  MergeTree tree;
+  MergeTreeJob job{values, indices, -1e30f, {}, &tree, 3};
+  job.Run();
+  ASSERT_GT(tree.events.size(), 10u);
+  for (size_t i = 1; i < tree.events.size(); ++i) {
+    EXPECT_GE(values[tree.events[i - 1].saddle], values[tree.events[i].saddle]);
+  }
+  EXPECT_EQ(values[tree.maxima[0]], *std::max_element(values.begin(), values.end()));
+  MergeTree serial;
+  job.threads = 1;
+  job.result = &serial;
+  job.Run();
+  ExpectSameTree(serial, tree);
+}
+
 TEST(MergeTree, InvalidInputIsRejected) {
   std::vector<float> values = {1, 2, 3};
   std::vector<uint32_t> indices = {0, 1, 5};
