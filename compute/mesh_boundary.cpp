@@ -5,6 +5,7 @@
 #include <cmath>
 #include <unordered_map>
 
+#include "util/huge_pages.h"
 #include "util/parallel_for.h"
 
 namespace handrig {
@@ -29,14 +30,19 @@ void MeshBoundaryJob::Run(unsigned threads) const {
   const size_t n = positions.size() / 3, tris = indices.size() / 3;
   threads = ResolveThreads(threads);
   // No per-vertex "used" flags: a vertex no triangle references keeps a zero balance.
-  std::vector<std::vector<uint64_t>> balance(threads, std::vector<uint64_t>(n, 0));
-  ParallelFor(tris, threads, [&](size_t b, size_t e, unsigned ti) {
+  // Per thread a balance per vertex (8 bytes each: tens of MB at 1M vertices), on huge pages and
+  // zeroed by the thread that fills it.
+  std::vector<HugeVector<uint64_t>> balance(threads);
+  const unsigned used = ParallelFor(tris, threads, [&](size_t b, size_t e, unsigned ti) {
+    balance[ti].assign(n, 0);
     uint64_t* sum = balance[ti].data();
     for (size_t t = b; t < e; ++t) {
+      const uint32_t v[3] = {indices[3 * t], indices[3 * t + 1], indices[3 * t + 2]};
+      const uint64_t h[3] = {Mix(v[0]), Mix(v[1]), Mix(v[2])};  // each corner's hash once
       for (int k = 0; k < 3; ++k) {
-        const uint32_t from = indices[3 * t + k], to = indices[3 * t + (k + 1) % 3];
-        sum[from] += Mix(to);  // outgoing half-edge from -> to
-        sum[to] -= Mix(from);  // incoming at `to`, from `from`
+        const int to = (k + 1) % 3;
+        sum[v[k]] += h[to];  // outgoing half-edge v[k] -> v[to]
+        sum[v[to]] -= h[k];  // incoming at v[to], from v[k]
       }
     }
   });
@@ -44,7 +50,7 @@ void MeshBoundaryJob::Run(unsigned threads) const {
   ParallelFor(n, threads, [&](size_t b, size_t e, unsigned) {
     for (size_t i = b; i < e; ++i) {
       uint64_t s = 0;
-      for (unsigned t = 0; t < threads; ++t) s += balance[t][i];
+      for (unsigned t = 0; t < used; ++t) s += balance[t][i];
       (*boundary)[i] = s != 0;
     }
   });
