@@ -85,14 +85,26 @@ std::pair<double, double> RangeAlong(std::span<const float> positions, const dve
   const size_t n = positions.size() / 3;
   const unsigned threads = ResolveThreads(threads_in);
   std::vector<std::pair<double, double>> r(threads, {1e300, -1e300});
+  // Four running extremes per range (min and max are exact, so their grouping cannot change
+  // the result): one pair's compare-and-select chain would bound the loop.
   ParallelFor(n, threads, [&](size_t b, size_t e, unsigned t) {
-    double lo = 1e300, hi = -1e300;
-    for (size_t i = b; i < e; ++i) {
-      const double v = glm::dot(Vertex(positions, static_cast<uint32_t>(i)), dir);
-      lo = std::min(lo, v);
-      hi = std::max(hi, v);
+    double lo[4] = {1e300, 1e300, 1e300, 1e300}, hi[4] = {-1e300, -1e300, -1e300, -1e300};
+    const float* p = positions.data();
+    auto along = [&](size_t i) { return glm::dot(dvec3(p[3 * i], p[3 * i + 1], p[3 * i + 2]), dir); };
+    size_t i = b;
+    for (; i + 4 <= e; i += 4) {
+      for (int k = 0; k < 4; ++k) {
+        const double v = along(i + k);
+        lo[k] = std::min(lo[k], v);
+        hi[k] = std::max(hi[k], v);
+      }
     }
-    r[t] = {lo, hi};
+    for (; i < e; ++i) {
+      const double v = along(i);
+      lo[0] = std::min(lo[0], v);
+      hi[0] = std::max(hi[0], v);
+    }
+    r[t] = {std::min(std::min(lo[0], lo[1]), std::min(lo[2], lo[3])), std::max(std::max(hi[0], hi[1]), std::max(hi[2], hi[3]))};
   });
   double lo = 1e300, hi = -1e300;
   for (const auto& [a, b] : r) lo = std::min(lo, a), hi = std::max(hi, b);
