@@ -1,7 +1,9 @@
 #include "compute/landmark_finder.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <memory>
 #include <stdexcept>
 #include <vector>
@@ -27,11 +29,13 @@
 // inputs and outputs; the mode is one strategy table picked here (stages/strategy.h).
 namespace handrig {
 
+// The profile pipeline is made on first use: on a CPU device (lavapipe) the finder runs the
+// profiles' CPU reference and never needs it.
 struct LandmarkFinder::Passes {
-  explicit Passes(engine::Context& ctx) : moments(ctx), norm(ctx), profile(ctx) {}
+  explicit Passes(engine::Context& ctx) : moments(ctx), norm(ctx) {}
   MomentsPass moments;
   HandNormPass norm;
-  ProfilePass profile;
+  std::unique_ptr<ProfilePass> profile;
 };
 
 LandmarkFinder::LandmarkFinder(engine::Context* ctx) : ctx_(ctx) {
@@ -55,14 +59,20 @@ void ValidateInput(std::span<const float> positions, std::span<const uint32_t> i
                     " vertices: a hand scan for landmark detection needs at least 2000");
   }
   // Over ranges in parallel, each range's first problem kept: the lowest range's is the one a
-  // single loop meets first.
-  auto first_bad = [](size_t count, auto&& bad) {
+  // single loop meets first. Each range tests blocks branch-free first and looks for the element
+  // only in a block that has one (the clean case runs at memory speed).
+  auto first_bad = [](size_t count, auto&& any_bad, auto&& bad) {
+    constexpr size_t kBlock = 1024;
     std::vector<size_t> first(ParallelRangeCount(count, 0, 1 << 16), SIZE_MAX);
     ParallelFor(count, 0, [&](size_t b, size_t e, unsigned r) {
-      for (size_t i = b; i < e; ++i) {
-        if (bad(i)) {
-          first[r] = i;
-          return;
+      for (size_t block = b; block < e; block += kBlock) {
+        const size_t block_end = std::min(e, block + kBlock);
+        if (!any_bad(block, block_end)) continue;
+        for (size_t i = block; i < block_end; ++i) {
+          if (bad(i)) {
+            first[r] = i;
+            return;
+          }
         }
       }
     }, 1 << 16);
@@ -71,13 +81,46 @@ void ValidateInput(std::span<const float> positions, std::span<const uint32_t> i
     }
     return size_t{SIZE_MAX};
   };
-  if (const size_t i = first_bad(positions.size(), [&](size_t k) { return !std::isfinite(positions[k]); }); i != SIZE_MAX) {
+  // Non-finite: all exponent bits set.
+  auto non_finite = [&](size_t k) {
+    uint32_t bits;
+    std::memcpy(&bits, &positions[k], 4);
+    return (bits & 0x7f800000u) == 0x7f800000u;
+  };
+  auto any_non_finite = [&](size_t b, size_t e) {
+    uint32_t any = 0;
+    for (size_t k = b; k < e; ++k) any |= static_cast<uint32_t>(non_finite(k));
+    return any != 0;
+  };
+  if (const size_t i = first_bad(positions.size(), any_non_finite, non_finite); i != SIZE_MAX) {
     throw HandError("vertex " + std::to_string(i / 3) + " has a non-finite coordinate");
   }
-  if (const size_t i = first_bad(indices.size(), [&](size_t k) { return indices[k] >= n; }); i != SIZE_MAX) {
+  auto any_beyond = [&](size_t b, size_t e) {
+    uint32_t top = 0;
+    for (size_t k = b; k < e; ++k) top = std::max(top, indices[k]);
+    return top >= n;
+  };
+  if (const size_t i = first_bad(indices.size(), any_beyond, [&](size_t k) { return indices[k] >= n; }); i != SIZE_MAX) {
     throw HandError("a triangle references vertex " + std::to_string(indices[i]) + " beyond the mesh");
   }
 }
+
+// An array every element of which is written before it is read: huge pages, not zeroed.
+template <class T>
+class HugeBlock {
+ public:
+  explicit HugeBlock(size_t n) : n_(n), p_(n ? HugeAllocator<T>().allocate(n) : nullptr) {}
+  ~HugeBlock() {
+    if (p_) HugeAllocator<T>().deallocate(p_, n_);
+  }
+  HugeBlock(const HugeBlock&) = delete;
+  HugeBlock& operator=(const HugeBlock&) = delete;
+  std::span<T> span() const { return {p_, n_}; }
+
+ private:
+  size_t n_;
+  T* p_;
+};
 
 // A job the finder filled in itself is malformed only by a bug in the finder.
 void Check(bool valid, const char* stage) {
@@ -110,7 +153,10 @@ LandmarkResult LandmarkFinder::Find(std::span<const float> positions, std::span<
     // The profile shader bins with workgroup atomics, which a CPU device (lavapipe) runs lane by
     // lane: there its CPU reference (the same job, tested equal) is 6x faster (bench_passes).
     const bool cpu_device = ctx_->info().type == VK_PHYSICAL_DEVICE_TYPE_CPU;
-    passes.profile = cpu_device && !options.profiles_on_cpu_device ? nullptr : &passes_->profile;
+    if (!cpu_device || options.profiles_on_cpu_device) {
+      if (!passes_->profile) passes_->profile = std::make_unique<ProfilePass>(*ctx_);
+      passes.profile = passes_->profile.get();
+    }
     passes.mesh = mesh.get();
   }
   passes.threads = options.threads;
@@ -161,7 +207,9 @@ LandmarkResult LandmarkFinder::Find(std::span<const float> positions, std::span<
 
   // Tips and webs, then where each finger's line starts.
   const auto tl = Clock::now();
-  HugeVector<float> framed(positions.size());
+  // Written whole by FramePositions, whose threads also fault its pages in: not zeroed first.
+  const HugeBlock<float> framed_store(positions.size());
+  const std::span<float> framed = framed_store.span();
   FramePositions(positions, wrist.to_frame, options.threads, framed);
   TipsAndWebsOutput tips;
   const TipsAndWebsJob tips_job{.framed = framed,
