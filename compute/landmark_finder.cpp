@@ -187,7 +187,9 @@ LandmarkResult LandmarkFinder::Find(std::span<const float> positions, std::span<
 
   // The Hand norm and the Hand boundary.
   const auto th = Clock::now();
-  const double mean_edge = MeanEdgeLength(positions, indices, frame.mm_per_unit, options.threads);
+  // The align stage's boundary pass summed the edges with the same threads, when it ran.
+  const double mean_edge = frame.edge_length_sum >= 0 ? MeanEdgeFromSum(frame.edge_length_sum, indices.size() / 3, frame.mm_per_unit)
+                                                      : MeanEdgeLength(positions, indices, frame.mm_per_unit, options.threads);
   HandBoundaryOutput boundary;
   const HandBoundaryJob boundary_job{.positions = positions,
                                      .to_frame = wrist.to_frame,

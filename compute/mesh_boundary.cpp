@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <type_traits>
 #include <unordered_map>
 
 #include "util/huge_pages.h"
@@ -33,19 +34,31 @@ void MeshBoundaryJob::Run(unsigned threads) const {
   // Per thread a balance per vertex (8 bytes each: tens of MB at 1M vertices), on huge pages and
   // zeroed by the thread that fills it.
   std::vector<HugeVector<uint64_t>> balance(threads);
-  const unsigned used = ParallelFor(tris, threads, [&](size_t b, size_t e, unsigned ti) {
-    balance[ti].assign(n, 0);
-    uint64_t* sum = balance[ti].data();
-    for (size_t t = b; t < e; ++t) {
-      const uint32_t v[3] = {indices[3 * t], indices[3 * t + 1], indices[3 * t + 2]};
-      const uint64_t h[3] = {Mix(v[0]), Mix(v[1]), Mix(v[2])};  // each corner's hash once
-      for (int k = 0; k < 3; ++k) {
-        const int to = (k + 1) % 3;
-        sum[v[k]] += h[to];  // outgoing half-edge v[k] -> v[to]
-        sum[v[to]] -= h[k];  // incoming at v[to], from v[k]
+  std::vector<double> lengths(threads, 0.0);
+  auto pass = [&](auto with_lengths) {
+    return ParallelFor(tris, threads, [&](size_t b, size_t e, unsigned ti) {
+      balance[ti].assign(n, 0);
+      uint64_t* sum = balance[ti].data();
+      double length = 0;
+      for (size_t t = b; t < e; ++t) {
+        const uint32_t v[3] = {indices[3 * t], indices[3 * t + 1], indices[3 * t + 2]};
+        const uint64_t h[3] = {Mix(v[0]), Mix(v[1]), Mix(v[2])};  // each corner's hash once
+        for (int k = 0; k < 3; ++k) {
+          const int to = (k + 1) % 3;
+          sum[v[k]] += h[to];  // outgoing half-edge v[k] -> v[to]
+          sum[v[to]] -= h[k];  // incoming at v[to], from v[k]
+        }
+        if constexpr (decltype(with_lengths)::value) length += TriangleEdgeLengths(positions, &indices[3 * t]);
       }
-    }
-  });
+      lengths[ti] = length;
+    });
+  };
+  const unsigned used = edge_length_sum ? pass(std::true_type{}) : pass(std::false_type{});
+  if (edge_length_sum) {
+    double total = 0;
+    for (double l : lengths) total += l;
+    *edge_length_sum = total;
+  }
   boundary->assign(n, 0);
   ParallelFor(n, threads, [&](size_t b, size_t e, unsigned) {
     for (size_t i = b; i < e; ++i) {

@@ -18,6 +18,7 @@ bool AlignJob::Validate() const {
 
 void AlignJob::Run() const {
   AlignOutput& out = *output;
+  out.edge_length_sum = -1;
   auto note = [&](const std::string& s) {
     if (notes) notes->push_back(s);
   };
@@ -62,7 +63,7 @@ void AlignJob::Run() const {
     bool from_cut = false;
     if (!indices.empty()) {
       std::vector<uint8_t> boundary;
-      MeshBoundaryJob bj{positions, indices, &boundary};
+      MeshBoundaryJob bj{positions, indices, &boundary, &out.edge_length_sum};
       bj.Run(passes->threads);
       std::vector<float> pts;
       for (size_t i = 0; i < boundary.size(); ++i) {

@@ -19,6 +19,9 @@ struct AlignOutput {
   Units units = Units::Millimetres;  // the input's units, given or detected
   double mm_per_unit = 1.0;          // their size
   glm::dmat4 to_frame{1.0};          // input -> paper frame (mm), y's sign not yet decided
+  // The triangles' edge lengths summed (MeshBoundaryJob::edge_length_sum, input units) when the
+  // boundary pass ran (with `threads`), else -1: MeanEdgeLength then need not read them again.
+  double edge_length_sum = -1;
 };
 
 struct AlignJob {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "compute/mesh_boundary.h"
 #include "compute/parallel.h"
 
 namespace handrig::stages {
@@ -68,16 +69,17 @@ double MeanEdgeLength(std::span<const float> positions, std::span<const uint32_t
   std::vector<double> sums(threads, 0.0);
   ParallelFor(tris, threads, [&](size_t b, size_t e, unsigned t) {
     double sum = 0;
-    for (size_t i = b; i < e; ++i) {
-      const dvec3 p0 = Vertex(positions, indices[3 * i]), p1 = Vertex(positions, indices[3 * i + 1]),
-                  p2 = Vertex(positions, indices[3 * i + 2]);
-      sum += glm::length(p1 - p0) + glm::length(p2 - p1) + glm::length(p0 - p2);
-    }
+    for (size_t i = b; i < e; ++i) sum += TriangleEdgeLengths(positions, &indices[3 * i]);
     sums[t] = sum;
   });
   double sum = 0;
   for (double v : sums) sum += v;
-  const double mean_edge = sum * mm_per_unit / (3.0 * static_cast<double>(tris));
+  return MeanEdgeFromSum(sum, tris, mm_per_unit);
+}
+
+double MeanEdgeFromSum(double edge_length_sum, size_t triangles, double mm_per_unit) {
+  if (!triangles) return 0.5;
+  const double mean_edge = edge_length_sum * mm_per_unit / (3.0 * static_cast<double>(triangles));
   return mean_edge > 0 ? mean_edge : 0.5;
 }
 

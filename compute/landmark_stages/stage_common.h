@@ -55,6 +55,8 @@ inline dvec3 Framed(std::span<const float> framed, uint32_t v) { return {framed[
 
 // Mean triangle edge length over every triangle (mm); 0.5 without triangles.
 double MeanEdgeLength(std::span<const float> positions, std::span<const uint32_t> indices, double mm_per_unit, unsigned threads);
+// The same from its sum of TriangleEdgeLengths (MeshBoundaryJob::edge_length_sum).
+double MeanEdgeFromSum(double edge_length_sum, size_t triangles, double mm_per_unit);
 // Smallest and largest dot(p, dir) + offset over every vertex.
 std::pair<double, double> RangeAlong(std::span<const float> positions, const dvec3& dir, double offset, unsigned threads);
 
