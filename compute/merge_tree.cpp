@@ -147,8 +147,7 @@ void MergeTreeJob::Run() const {
     std::swap(src, dst);
   }
   // From here on a vertex is its rank in the sweep. The sort's buffers are reused: `dst` holds
-  // rank -> vertex and then the adjacency's offsets, `src` the adjacency's per-range counts and
-  // then the union-find.
+  // rank -> vertex and the union-find's parents, `src` the adjacency's first two ranges.
   uint32_t* const vertex_at = dst;  // [0, m)
   ParallelFor(m, sranges, [&](size_t b, size_t e, unsigned) {
     for (size_t r = b; r < e; ++r) {
@@ -158,21 +157,22 @@ void MergeTreeJob::Run() const {
     }
   }, kMinPerRange);
 
-  // Per rank, its neighbours swept before it (lower ranks): all the sweep looks at, in a CSR
-  // half the size of the full adjacency. Built over ranges of triangles in parallel, each range's
-  // entries after the previous range's, so every list keeps triangle order (which the sweep's
-  // events depend on) whatever the thread count.
-  uint32_t* const offsets = dst + m;  // [0, m]
+  // Per rank, its neighbours swept before it (lower ranks): all the sweep looks at, half the
+  // full adjacency. Built over ranges of triangles in parallel, one CSR per range (shared, the
+  // ranges' threads would write the same cache lines: consecutive ranks lie anywhere on the
+  // mesh); the sweep reads a rank's lists range after range, which is triangle order (the
+  // sweep's events depend on it) whatever the thread count. At most four ranges: the sweep
+  // reads each one's offsets per rank.
   const size_t tris = indices.size() / 3;
-  const unsigned tranges = ParallelRangeCount(tris, threads, kMinPerRange);
-  std::vector<uint32_t*> cursor(tranges);  // per range: its entries per rank, then where they go
+  const unsigned tranges = ParallelRangeCount(tris, std::min(ResolveThreads(threads), 4u), kMinPerRange);
+  std::vector<uint32_t*> end(tranges);  // per range and rank: where its list ends (where the next begins)
   std::vector<std::unique_ptr<Scratch>> more;  // ranges beyond the two the sort buffer holds
   for (unsigned r = 0; r < tranges; ++r) {
     if (r < 2) {
-      cursor[r] = src + size_t{r} * m;
+      end[r] = src + size_t{r} * m;
     } else {
       more.push_back(std::make_unique<Scratch>(m));
-      cursor[r] = more.back()->data();
+      end[r] = more.back()->data();
     }
   }
   auto for_edges = [&](size_t b, size_t e, auto&& edge) {
@@ -184,47 +184,40 @@ void MergeTreeJob::Run() const {
       }
     }
   };
+  // Each range counts its entries per rank, then turns the counts into where each list starts.
+  std::vector<uint32_t> entries(tranges);
   ParallelFor(tris, tranges, [&](size_t b, size_t e, unsigned ti) {
-    uint32_t* count = cursor[ti];
+    uint32_t* count = end[ti];
     std::fill(count, count + m, 0u);
     for_edges(b, e, [&](uint32_t hi, uint32_t) { ++count[hi]; });
-  }, kMinPerRange);
-  // The prefix sum over (rank, range) in two parallel passes over ranges of ranks: each range's
-  // total, then each range's sums from where the ranges before it end.
-  std::vector<uint32_t> range_start(sranges + 1, 0);
-  ParallelFor(m, sranges, [&](size_t b, size_t e, unsigned r) {
-    uint32_t total = 0;
-    for (size_t v = b; v < e; ++v) {
-      for (const uint32_t* c : cursor) total += c[v];
+    uint32_t at = 0;
+    for (uint32_t v = 0; v < m; ++v) {
+      const uint32_t k = count[v];
+      count[v] = at;
+      at += k;
     }
-    range_start[r + 1] = total;
+    entries[ti] = at;
   }, kMinPerRange);
-  for (unsigned r = 0; r < sranges; ++r) range_start[r + 1] += range_start[r];
-  offsets[0] = 0;
-  ParallelFor(m, sranges, [&](size_t b, size_t e, unsigned r) {
-    uint32_t at = range_start[r];
-    for (size_t v = b; v < e; ++v) {
-      for (uint32_t* c : cursor) {
-        const uint32_t k = c[v];
-        c[v] = at;
-        at += k;
-      }
-      offsets[v + 1] = at;
-    }
-  }, kMinPerRange);
-  Scratch lower_store(offsets[m]);
-  uint32_t* const lower = lower_store.data();
+  std::vector<std::unique_ptr<Scratch>> lower_store(tranges);
+  std::vector<uint32_t*> lower(tranges);
+  for (unsigned r = 0; r < tranges; ++r) {
+    lower_store[r] = std::make_unique<Scratch>(entries[r]);
+    lower[r] = lower_store[r]->data();
+  }
+  // Filled, each list's start has moved to its end.
   ParallelFor(tris, tranges, [&](size_t b, size_t e, unsigned ti) {
-    uint32_t* fill = cursor[ti];
-    for_edges(b, e, [&](uint32_t hi, uint32_t lo) { lower[fill[hi]++] = lo; });
+    uint32_t* fill = end[ti];
+    uint32_t* out = lower[ti];
+    for_edges(b, e, [&](uint32_t hi, uint32_t lo) { out[fill[hi]++] = lo; });
   }, kMinPerRange);
-  more.clear();
 
   // Union-find over ranks. A component's root is always its maximum (the lowest rank in it: a
   // merge hangs the lower maximum's root under the higher's), and maxima are born in rank order,
-  // so comparing roots compares maxima. Per root, its index in tree.maxima.
-  uint32_t* const parent = src;
-  uint32_t* const slot = src + m;
+  // so comparing roots compares maxima. Per root, its index in tree.maxima (written for maxima
+  // only: most of its pages are never touched).
+  uint32_t* const parent = dst + m;
+  Scratch slot_store(m);
+  uint32_t* const slot = slot_store.data();
   auto find = [&](uint32_t x) {
     uint32_t r = x;
     while (parent[r] != r) r = parent[r];
@@ -241,20 +234,23 @@ void MergeTreeJob::Run() const {
   for (uint32_t v = 0; v < m; ++v) {
     parent[v] = v;
     uint32_t root = UINT32_MAX;
-    for (uint32_t k = offsets[v]; k < offsets[v + 1]; ++k) {
-      const uint32_t ru = find(lower[k]);
-      if (root == UINT32_MAX) {
-        root = ru;
-        continue;
+    for (unsigned r = 0; r < tranges; ++r) {
+      const uint32_t* list = lower[r];
+      for (uint32_t k = v ? end[r][v - 1] : 0, k_end = end[r][v]; k < k_end; ++k) {
+        const uint32_t ru = find(list[k]);
+        if (root == UINT32_MAX) {
+          root = ru;
+          continue;
+        }
+        if (ru == root) continue;
+        // Two components meet at v: the one with the lower maximum (higher rank) ends here.
+        const uint32_t hi = std::min(root, ru), lo = std::max(root, ru);
+        const uint32_t hi_max = tree.maxima[slot[hi]], lo_max = tree.maxima[slot[lo]];
+        tree.events.push_back({vertex_at[v], hi_max, lo_max});
+        tree.persistence[slot[lo]] = values[lo_max] - values[vertex_at[v]];
+        parent[lo] = hi;
+        root = hi;
       }
-      if (ru == root) continue;
-      // Two components meet at v: the one with the lower maximum (higher rank) ends here.
-      const uint32_t hi = std::min(root, ru), lo = std::max(root, ru);
-      const uint32_t hi_max = tree.maxima[slot[hi]], lo_max = tree.maxima[slot[lo]];
-      tree.events.push_back({vertex_at[v], hi_max, lo_max});
-      tree.persistence[slot[lo]] = values[lo_max] - values[vertex_at[v]];
-      parent[lo] = hi;
-      root = hi;
     }
     if (root == UINT32_MAX) {
       // No swept neighbour: a new maximum (its persistence is fixed when it merges, or below).
@@ -270,7 +266,7 @@ void MergeTreeJob::Run() const {
   tree.swept = m;
   tree.final_size.assign(tree.maxima.size(), 0);
   {
-    uint32_t* const size = offsets;  // the adjacency is done with
+    uint32_t* const size = src;  // the adjacency is done with
     std::fill(size, size + m, 0u);
     for (uint32_t v = 0; v < m; ++v) ++size[find(v)];
     for (size_t k = 0; k < tree.maxima.size(); ++k) {
