@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "compute/mesh_boundary.h"
 #include "compute/parallel.h"
 
 namespace handrig::stages {
@@ -68,16 +69,17 @@ double MeanEdgeLength(std::span<const float> positions, std::span<const uint32_t
   std::vector<double> sums(threads, 0.0);
   ParallelFor(tris, threads, [&](size_t b, size_t e, unsigned t) {
     double sum = 0;
-    for (size_t i = b; i < e; ++i) {
-      const dvec3 p0 = Vertex(positions, indices[3 * i]), p1 = Vertex(positions, indices[3 * i + 1]),
-                  p2 = Vertex(positions, indices[3 * i + 2]);
-      sum += glm::length(p1 - p0) + glm::length(p2 - p1) + glm::length(p0 - p2);
-    }
+    for (size_t i = b; i < e; ++i) sum += TriangleEdgeLengths(positions, &indices[3 * i]);
     sums[t] = sum;
   });
   double sum = 0;
   for (double v : sums) sum += v;
-  const double mean_edge = sum * mm_per_unit / (3.0 * static_cast<double>(tris));
+  return MeanEdgeFromSum(sum, tris, mm_per_unit);
+}
+
+double MeanEdgeFromSum(double edge_length_sum, size_t triangles, double mm_per_unit) {
+  if (!triangles) return 0.5;
+  const double mean_edge = edge_length_sum * mm_per_unit / (3.0 * static_cast<double>(triangles));
   return mean_edge > 0 ? mean_edge : 0.5;
 }
 
@@ -85,14 +87,26 @@ std::pair<double, double> RangeAlong(std::span<const float> positions, const dve
   const size_t n = positions.size() / 3;
   const unsigned threads = ResolveThreads(threads_in);
   std::vector<std::pair<double, double>> r(threads, {1e300, -1e300});
+  // Four running extremes per range (min and max are exact, so their grouping cannot change
+  // the result): one pair's compare-and-select chain would bound the loop.
   ParallelFor(n, threads, [&](size_t b, size_t e, unsigned t) {
-    double lo = 1e300, hi = -1e300;
-    for (size_t i = b; i < e; ++i) {
-      const double v = glm::dot(Vertex(positions, static_cast<uint32_t>(i)), dir);
-      lo = std::min(lo, v);
-      hi = std::max(hi, v);
+    double lo[4] = {1e300, 1e300, 1e300, 1e300}, hi[4] = {-1e300, -1e300, -1e300, -1e300};
+    const float* p = positions.data();
+    auto along = [&](size_t i) { return glm::dot(dvec3(p[3 * i], p[3 * i + 1], p[3 * i + 2]), dir); };
+    size_t i = b;
+    for (; i + 4 <= e; i += 4) {
+      for (int k = 0; k < 4; ++k) {
+        const double v = along(i + k);
+        lo[k] = std::min(lo[k], v);
+        hi[k] = std::max(hi[k], v);
+      }
     }
-    r[t] = {lo, hi};
+    for (; i < e; ++i) {
+      const double v = along(i);
+      lo[0] = std::min(lo[0], v);
+      hi[0] = std::max(hi[0], v);
+    }
+    r[t] = {std::min(std::min(lo[0], lo[1]), std::min(lo[2], lo[3])), std::max(std::max(hi[0], hi[1]), std::max(hi[2], hi[3]))};
   });
   double lo = 1e300, hi = -1e300;
   for (const auto& [a, b] : r) lo = std::min(lo, a), hi = std::max(hi, b);
