@@ -50,8 +50,12 @@ TEST(MergeTree, TwoHillsMergeAtTheirSaddle) {
   EXPECT_EQ(merges[0].right, 2u);
   // Its persistence is its height above the saddle.
   for (size_t i = 0; i < tree.maxima.size(); ++i) {
-    if (tree.maxima[i] == chosen[1]) EXPECT_NEAR(tree.persistence[i], values[chosen[1]] - values[s], 1e-5f);
-    if (tree.maxima[i] == chosen[0]) EXPECT_TRUE(std::isinf(tree.persistence[i]));
+    if (tree.maxima[i] == chosen[1]) {
+      EXPECT_NEAR(tree.persistence[i], values[chosen[1]] - values[s], 1e-5f);
+    }
+    if (tree.maxima[i] == chosen[0]) {
+      EXPECT_TRUE(std::isinf(tree.persistence[i]));
+    }
   }
 }
 
