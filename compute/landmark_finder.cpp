@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "compute/device_mesh.h"
-#include "compute/huge_allocator.h"
+#include "core/huge_pages.h"
 #include "compute/landmark_stages/align.h"
 #include "compute/landmark_stages/finger_lines.h"
 #include "compute/landmark_stages/finger_profiles.h"
@@ -105,23 +105,6 @@ void ValidateInput(std::span<const float> positions, std::span<const uint32_t> i
   }
 }
 
-// An array every element of which is written before it is read: huge pages, not zeroed.
-template <class T>
-class HugeBlock {
- public:
-  explicit HugeBlock(size_t n) : n_(n), p_(n ? HugeAllocator<T>().allocate(n) : nullptr) {}
-  ~HugeBlock() {
-    if (p_) HugeAllocator<T>().deallocate(p_, n_);
-  }
-  HugeBlock(const HugeBlock&) = delete;
-  HugeBlock& operator=(const HugeBlock&) = delete;
-  std::span<T> span() const { return {p_, n_}; }
-
- private:
-  size_t n_;
-  T* p_;
-};
-
 // A job the finder filled in itself is malformed only by a bug in the finder.
 void Check(bool valid, const char* stage) {
   if (!valid) throw std::logic_error(std::string("landmark finder: malformed ") + stage + " job");
@@ -210,8 +193,8 @@ LandmarkResult LandmarkFinder::Find(std::span<const float> positions, std::span<
   // Tips and webs, then where each finger's line starts.
   const auto tl = Clock::now();
   // Written whole by FramePositions, whose threads also fault its pages in: not zeroed first.
-  const HugeBlock<float> framed_store(positions.size());
-  const std::span<float> framed = framed_store.span();
+  const HugeBuffer<float> framed_store(positions.size());
+  const std::span<float> framed(framed_store.data(), framed_store.size());
   FramePositions(positions, wrist.to_frame, options.threads, framed);
   TipsAndWebsOutput tips;
   const TipsAndWebsJob tips_job{.framed = framed,

@@ -25,22 +25,7 @@ bool MergeTreeJob::Validate() const {
 
 namespace {
 
-// Memory for arrays every element of which is written before it is read: no zeroing pass, and
-// each page is first touched by the loop (often parallel) that fills it.
-class Scratch {
- public:
-  explicit Scratch(size_t n) : n_(n), p_(n ? HugeAllocator<uint32_t>().allocate(n) : nullptr) {}
-  ~Scratch() {
-    if (p_) HugeAllocator<uint32_t>().deallocate(p_, n_);
-  }
-  Scratch(const Scratch&) = delete;
-  Scratch& operator=(const Scratch&) = delete;
-  uint32_t* data() const { return p_; }
-
- private:
-  size_t n_;
-  uint32_t* p_;
-};
+using Scratch = HugeBuffer<uint32_t>;  // written before read: not zeroed
 
 // The sort's 64-bit elements (key << 32 | vertex) in uint32 storage, two words each, so that the
 // same memory serves as uint32 arrays once the sort is done.

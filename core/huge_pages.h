@@ -93,4 +93,24 @@ struct HugeAllocator {
 template <class T>
 using HugeVector = std::vector<T, HugeAllocator<T>>;
 
+// An array every element of which is written before it is read: HugeAllocator's memory without
+// the zeroing pass a vector's resize makes, so each page is first touched by the loop (often a
+// parallel one) that fills it.
+template <class T>
+class HugeBuffer {
+ public:
+  explicit HugeBuffer(size_t n) : n_(n), p_(n ? HugeAllocator<T>().allocate(n) : nullptr) {}
+  ~HugeBuffer() {
+    if (p_) HugeAllocator<T>().deallocate(p_, n_);
+  }
+  HugeBuffer(const HugeBuffer&) = delete;
+  HugeBuffer& operator=(const HugeBuffer&) = delete;
+  T* data() const { return p_; }
+  size_t size() const { return n_; }
+
+ private:
+  size_t n_;
+  T* p_;
+};
+
 }  // namespace handrig

@@ -6,7 +6,7 @@
 #include <span>
 #include <vector>
 
-#include "compute/huge_allocator.h"
+#include "core/huge_pages.h"
 #include "compute/landmark_stages/stage_common.h"
 #include "compute/landmark_stages/strategy.h"
 

@@ -11,7 +11,7 @@
 
 #include "compute/landmark_stages/anatomy.h"
 #include "compute/landmark_stages/soft_peak.h"
-#include "compute/parallel.h"
+#include "core/parallel_for.h"
 #include "compute/peaks.h"
 
 namespace handrig::stages {

@@ -5,7 +5,7 @@
 #include <tuple>
 #include <utility>
 
-#include "compute/parallel.h"
+#include "core/parallel_for.h"
 
 namespace handrig::stages {
 

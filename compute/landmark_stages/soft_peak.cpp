@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "compute/parallel.h"
+#include "core/parallel_for.h"
 
 namespace handrig::stages {
 

@@ -3,7 +3,7 @@
 #include <algorithm>
 
 #include "compute/mesh_boundary.h"
-#include "compute/parallel.h"
+#include "core/parallel_for.h"
 
 namespace handrig::stages {
 

@@ -11,7 +11,7 @@
 #include "compute/envelope_dips.h"
 #include "compute/frame.h"
 #include "compute/moments.h"
-#include "compute/huge_allocator.h"
+#include "core/huge_pages.h"
 #include "compute/landmark_stages/contact_web.h"
 #include "compute/landmark_stages/soft_peak.h"
 #include "compute/merge_tree.h"

@@ -5,7 +5,7 @@
 
 #include <glm/gtc/quaternion.hpp>
 
-#include "compute/parallel.h"
+#include "core/parallel_for.h"
 #include "compute/rig/rig_error.h"
 
 namespace handrig {
