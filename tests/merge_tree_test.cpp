@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "tests/test_meshes.h"
+
 namespace handrig {
 namespace {
 
@@ -16,12 +18,7 @@ void Grid(int w, int h, F&& f, std::vector<float>& values, std::vector<uint32_t>
   for (int y = 0; y < h; ++y) {
     for (int x = 0; x < w; ++x) values.push_back(f(x, y));
   }
-  for (int y = 0; y + 1 < h; ++y) {
-    for (int x = 0; x + 1 < w; ++x) {
-      const uint32_t a = y * w + x, b = a + 1, c = a + w, d = c + 1;
-      indices.insert(indices.end(), {a, b, d, a, d, c});
-    }
-  }
+  test::AppendGridTriangles(w, h, indices);
 }
 
 TEST(MergeTree, TwoHillsMergeAtTheirSaddle) {

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "compute/landmark_stages/stage_common.h"
+#include "tests/test_meshes.h"
 
 namespace handrig {
 namespace {
@@ -17,12 +18,7 @@ void Sheet(int w, int h, std::vector<float>& positions, std::vector<uint32_t>& i
   for (int y = 0; y < h; ++y) {
     for (int x = 0; x < w; ++x) positions.insert(positions.end(), {0.3f * x, 0.2f * y, std::sin(0.1f * x) * std::cos(0.13f * y)});
   }
-  for (int y = 0; y + 1 < h; ++y) {
-    for (int x = 0; x + 1 < w; ++x) {
-      const uint32_t a = y * w + x, b = a + 1, c = a + w, d = c + 1;
-      indices.insert(indices.end(), {a, b, d, a, d, c});
-    }
-  }
+  test::AppendGridTriangles(w, h, indices);
 }
 
 TEST(MeshBoundary, AGridsBorderIsItsBoundary) {

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cmath>
+#include <cstdint>
 #include <random>
 #include <vector>
 
@@ -25,6 +26,16 @@ inline std::vector<float> BlobPoints(size_t n, uint32_t seed = 1, float tx = 120
     p.push_back(static_cast<float>(95.0 * r * std::cos(th)) + tz + noise(rng));
   }
   return p;
+}
+
+// The triangles of a w x h grid of vertices (row-major), two per cell, consistently oriented.
+inline void AppendGridTriangles(int w, int h, std::vector<uint32_t>& indices) {
+  for (int y = 0; y + 1 < h; ++y) {
+    for (int x = 0; x + 1 < w; ++x) {
+      const uint32_t a = static_cast<uint32_t>(y * w + x), b = a + 1, c = a + static_cast<uint32_t>(w), d = c + 1;
+      indices.insert(indices.end(), {a, b, d, a, d, c});
+    }
+  }
 }
 
 }  // namespace handrig::test
