@@ -1,18 +1,20 @@
 // libextern_draco.so for Blender's glTF add-on (extern_draco.h), over Debian's libdraco: the
 // decoder calls (import).
 #include "tools/blender_draco/extern_draco.h"
+#include "tools/blender_draco/gltf_accessor.h"
 
 #include <cstring>
 #include <limits>
 #include <map>
 #include <memory>
-#include <string_view>
 #include <vector>
 
 #include <draco/compression/decode.h>
 #include <draco/mesh/mesh.h>
 
 namespace {
+
+using namespace handrig::blender_draco;
 
 struct Decoder {
   std::unique_ptr<draco::Mesh> mesh;
@@ -21,20 +23,6 @@ struct Decoder {
 };
 
 Decoder* Get(void* d) { return static_cast<Decoder*>(d); }
-
-// glTF accessor component types.
-constexpr size_t kByte = 5120, kUnsignedByte = 5121, kShort = 5122, kUnsignedShort = 5123, kUnsignedInt = 5125,
-                 kFloat = 5126;
-
-int ComponentsOf(std::string_view type) {
-  if (type == "SCALAR") return 1;
-  if (type == "VEC2") return 2;
-  if (type == "VEC3") return 3;
-  if (type == "VEC4" || type == "MAT2") return 4;
-  if (type == "MAT3") return 9;
-  if (type == "MAT4") return 16;
-  return 0;
-}
 
 // Every point's value, converted by Draco (and zero-filled past the attribute's own components).
 template <typename T>

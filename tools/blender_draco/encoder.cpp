@@ -1,6 +1,7 @@
 // libextern_draco.so for Blender's glTF add-on (extern_draco.h), over Debian's libdraco: the
 // encoder calls (export with Draco).
 #include "tools/blender_draco/extern_draco.h"
+#include "tools/blender_draco/gltf_accessor.h"
 
 #include <cstring>
 #include <memory>
@@ -12,6 +13,8 @@
 #include <draco/mesh/mesh.h>
 
 namespace {
+
+using namespace handrig::blender_draco;
 
 struct Encoder {
   draco::Mesh mesh;
@@ -25,24 +28,14 @@ struct Encoder {
 
 Encoder* Get(void* e) { return static_cast<Encoder*>(e); }
 
-int ComponentsOf(std::string_view type) {
-  if (type == "SCALAR") return 1;
-  if (type == "VEC2") return 2;
-  if (type == "VEC3") return 3;
-  if (type == "VEC4" || type == "MAT2") return 4;
-  if (type == "MAT3") return 9;
-  if (type == "MAT4") return 16;
-  return 0;
-}
-
 draco::DataType DracoType(size_t component_type) {
   switch (component_type) {
-    case 5120: return draco::DT_INT8;
-    case 5121: return draco::DT_UINT8;
-    case 5122: return draco::DT_INT16;
-    case 5123: return draco::DT_UINT16;
-    case 5125: return draco::DT_UINT32;
-    case 5126: return draco::DT_FLOAT32;
+    case kByte: return draco::DT_INT8;
+    case kUnsignedByte: return draco::DT_UINT8;
+    case kShort: return draco::DT_INT16;
+    case kUnsignedShort: return draco::DT_UINT16;
+    case kUnsignedInt: return draco::DT_UINT32;
+    case kFloat: return draco::DT_FLOAT32;
     default: return draco::DT_INVALID;
   }
 }
@@ -84,7 +77,10 @@ void encoderSetQuantizationBits(void* encoder, uint32_t position, uint32_t norma
 void encoderSetIndices(void* encoder, size_t component_type, uint32_t count, const void* data) {
   Encoder* e = Get(encoder);
   if (!e) return;
-  const size_t size = component_type == 5121 ? 1 : component_type == 5123 ? 2 : component_type == 5125 ? 4 : 0;
+  const size_t size = component_type == kUnsignedByte    ? 1
+                      : component_type == kUnsignedShort ? 2
+                      : component_type == kUnsignedInt   ? 4
+                                                         : 0;
   if (size == 0 || (count > 0 && !data) || count % 3 != 0) {
     e->refused = true;
     return;
