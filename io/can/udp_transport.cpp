@@ -36,29 +36,37 @@ void Resolve(const std::string& host, uint16_t port, bool passive, AddressList& 
 
 std::string Describe(const std::string& host, uint16_t port) { return "udp:" + host + ":" + std::to_string(port); }
 
+// A datagram socket on the first of HOST:PORT's addresses that `use(fd, address)` takes (binds
+// to, or keeps as the destination); throws "cannot VERB udp:HOST:PORT" with the last error.
+template <typename Use>
+int OpenSocket(const std::string& host, uint16_t port, bool passive, const char* verb, Use use) {
+  AddressList addrs;
+  Resolve(host, port, passive, addrs);
+  int err = 0;
+  for (addrinfo* a = addrs.list; a; a = a->ai_next) {
+    const int fd = ::socket(a->ai_family, a->ai_socktype | SOCK_CLOEXEC, a->ai_protocol);
+    if (fd < 0) {
+      err = errno;
+      continue;
+    }
+    if (use(fd, *a)) return fd;
+    err = errno;
+    ::close(fd);
+  }
+  throw std::runtime_error(std::string("cannot ") + verb + " " + Describe(host, port) + ": " + std::strerror(err));
+}
+
 class UdpSourceImpl final : public UdpSource {
  public:
   UdpSourceImpl(const std::string& host, uint16_t port) : host_(host) {
-    AddressList addrs;
-    Resolve(host, port, true, addrs);
-    int err = 0;
-    for (addrinfo* a = addrs.list; a; a = a->ai_next) {
-      fd_ = ::socket(a->ai_family, a->ai_socktype | SOCK_CLOEXEC, a->ai_protocol);
-      if (fd_ < 0) {
-        err = errno;
-        continue;
-      }
+    fd_ = OpenSocket(host, port, true, "bind", [](int fd, const addrinfo& a) {
       // No SO_REUSEADDR: a second receiver on the same port must fail loudly, not share it.
       const int one = 1;
-      setsockopt(fd_, SOL_SOCKET, SO_TIMESTAMPNS, &one, sizeof one);  // kernel receive time
+      setsockopt(fd, SOL_SOCKET, SO_TIMESTAMPNS, &one, sizeof one);  // kernel receive time
       const int rcvbuf = 4 << 20;
-      setsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &rcvbuf, sizeof rcvbuf);
-      if (::bind(fd_, a->ai_addr, a->ai_addrlen) == 0) break;
-      err = errno;
-      ::close(fd_);
-      fd_ = -1;
-    }
-    if (fd_ < 0) throw std::runtime_error("cannot bind " + Describe(host, port) + ": " + std::strerror(err));
+      setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &rcvbuf, sizeof rcvbuf);
+      return ::bind(fd, a.ai_addr, a.ai_addrlen) == 0;
+    });
     sockaddr_storage local{};
     socklen_t len = sizeof local;
     getsockname(fd_, reinterpret_cast<sockaddr*>(&local), &len);
@@ -129,21 +137,12 @@ class UdpSink final : public CanSink {
  public:
   UdpSink(const std::string& host, uint16_t port) : host_(host), port_(port) {
     if (port == 0) throw std::invalid_argument("udp sink needs a port: udp:HOST:PORT");
-    AddressList addrs;
-    Resolve(host, port, false, addrs);
-    int err = 0;
-    for (addrinfo* a = addrs.list; a; a = a->ai_next) {
-      fd_ = ::socket(a->ai_family, a->ai_socktype | SOCK_CLOEXEC, a->ai_protocol);
-      if (fd_ < 0) {
-        err = errno;
-        continue;
-      }
+    fd_ = OpenSocket(host, port, false, "open", [this](int, const addrinfo& a) {
       // Unconnected: sendto() never reports ICMP "port unreachable" from an absent receiver.
-      std::memcpy(&address_, a->ai_addr, a->ai_addrlen);
-      address_len_ = a->ai_addrlen;
-      break;
-    }
-    if (fd_ < 0) throw std::runtime_error("cannot open " + description() + ": " + std::strerror(err));
+      std::memcpy(&address_, a.ai_addr, a.ai_addrlen);
+      address_len_ = a.ai_addrlen;
+      return true;
+    });
   }
   ~UdpSink() override {
     if (fd_ >= 0) ::close(fd_);
