@@ -15,6 +15,7 @@
 #include <fstream>
 #include <limits>
 
+#include "io/can/socket_message.h"
 #include "io/can/transport.h"
 
 namespace handrig::io {
@@ -119,11 +120,7 @@ class SocketCanSource final : public CanSource {
       canfd_frame k{};
       alignas(cmsghdr) char control[CMSG_SPACE(sizeof(timespec)) + CMSG_SPACE(sizeof(uint32_t))];
       iovec iov{&k, sizeof k};
-      msghdr msg{};
-      msg.msg_iov = &iov;
-      msg.msg_iovlen = 1;
-      msg.msg_control = control;
-      msg.msg_controllen = sizeof control;
+      msghdr msg = MessageHeader(iov, control);
       const ssize_t got = ::recvmsg(fd_, &msg, MSG_DONTWAIT);
       if (got < 0) {
         // A live stream survives its interface going down (ENETDOWN) or away: say so, go on.
@@ -137,9 +134,7 @@ class SocketCanSource final : public CanSource {
       for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c; c = CMSG_NXTHDR(&msg, c)) {
         if (c->cmsg_level != SOL_SOCKET) continue;
         if (c->cmsg_type == SCM_TIMESTAMPNS) {
-          timespec t;
-          std::memcpy(&t, CMSG_DATA(c), sizeof t);
-          f.timestamp_ns = int64_t{t.tv_sec} * 1000000000 + t.tv_nsec;
+          f.timestamp_ns = TimestampNs(*c);
         } else if (c->cmsg_type == SO_RXQ_OVFL) {
           uint32_t drops;
           std::memcpy(&drops, CMSG_DATA(c), sizeof drops);

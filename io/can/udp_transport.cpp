@@ -10,6 +10,7 @@
 #include <cstring>
 
 #include "io/can/cannelloni.h"
+#include "io/can/socket_message.h"
 #include "io/can/transport.h"
 
 namespace handrig::io {
@@ -84,20 +85,12 @@ class UdpSourceImpl final : public UdpSource {
     for (int n = 0; n < 256; ++n) {
       alignas(cmsghdr) char control[CMSG_SPACE(sizeof(timespec))];
       iovec iov{buffer_, sizeof buffer_};
-      msghdr msg{};
-      msg.msg_iov = &iov;
-      msg.msg_iovlen = 1;
-      msg.msg_control = control;
-      msg.msg_controllen = sizeof control;
+      msghdr msg = MessageHeader(iov, control);
       const ssize_t got = ::recvmsg(fd_, &msg, MSG_DONTWAIT);
       if (got < 0) break;
       int64_t ts = 0;
       for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c; c = CMSG_NXTHDR(&msg, c)) {
-        if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SCM_TIMESTAMPNS) {
-          timespec t;
-          std::memcpy(&t, CMSG_DATA(c), sizeof t);
-          ts = int64_t{t.tv_sec} * 1000000000 + t.tv_nsec;
-        }
+        if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SCM_TIMESTAMPNS) ts = TimestampNs(*c);
       }
       if (ts == 0) ts = RealtimeNs();
       ++stats_.datagrams;
