@@ -25,6 +25,7 @@
 #include <thread>
 #include <vector>
 
+#include "tests/raw_http.h"
 #include "tools/serve/http_server.h"
 #include "tools/serve/model_index.h"
 #include "tools/serve/pose_hub.h"
@@ -41,18 +42,11 @@ int64_t RealtimeNs() {
   return int64_t(ts.tv_sec) * 1000000000 + ts.tv_nsec;
 }
 
+// The server tests' loopback client, with Nagle off: a request leaves at once.
 int Connect(uint16_t port) {
-  const int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  const int fd = handrig::test::Connect(port);
   const int one = 1;
-  ::setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_port = htons(port);
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
-    ::close(fd);
-    return -1;
-  }
+  if (fd >= 0) ::setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
   return fd;
 }
 
