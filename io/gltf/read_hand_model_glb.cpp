@@ -149,6 +149,10 @@ class Reader {
   PrimitiveData ReadPrimitive(const json& primitive, const std::string& path);
   void ReadDracoPrimitive(const json& primitive, const json& extension, const std::string& path, PrimitiveData& out);
   void ReadPlainPrimitive(const json& primitive, const std::string& path, PrimitiveData& out);
+  // The accessor (index, parsed) of the primitive's attribute `name`, its format checked; none
+  // where the primitive lacks the attribute.
+  std::optional<std::pair<uint64_t, Accessor>> AttributeAccessor(const json& attributes, const char* name,
+                                                                 const std::string& user) const;
   void AddAttributeInfo(const std::string& name, const Accessor& a, long long draco_bytes, const std::string& group);
   // The distinct buffer views the primitives use together span no more than the BIN chunk
   // (views may be shared, but distinct views of the same bytes cannot multiply the work).
@@ -500,6 +504,16 @@ void CheckAttributeFormat(const std::string& name, const Accessor& a, const std:
   }
 }
 
+std::optional<std::pair<uint64_t, Accessor>> Reader::AttributeAccessor(const json& attributes, const char* name,
+                                                                       const std::string& user) const {
+  const json* accessor_index = Find(attributes, name);
+  if (!accessor_index) return std::nullopt;
+  const uint64_t ai = Index(*accessor_index, accessor_count_, user, "accessor");
+  const Accessor a = ParseAccessor(ai, user);
+  CheckAttributeFormat(name, a, source_ + ": " + user);
+  return std::pair{ai, a};
+}
+
 void Reader::ReadDracoPrimitive(const json& primitive, const json& extension, const std::string& path,
                                 PrimitiveData& out) {
   const std::string ext_path = path + ".extensions.KHR_draco_mesh_compression";
@@ -527,12 +541,10 @@ void Reader::ReadDracoPrimitive(const json& primitive, const json& extension, co
     if (const json* id = Find(*ids, name); id && id->is_number_unsigned()) id_names[id->get<uint32_t>()] = name;
   }
   for (const char* name : kAttributeNames) {
-    const json* accessor_index = Find(attributes, name);
-    if (!accessor_index) continue;
     const std::string user = path + ".attributes." + name;
-    const uint64_t ai = Index(*accessor_index, accessor_count_, user, "accessor");
-    const Accessor a = ParseAccessor(ai, user);
-    CheckAttributeFormat(name, a, source_ + ": " + user);
+    const auto found = AttributeAccessor(attributes, name, user);
+    if (!found) continue;
+    const auto& [ai, a] = *found;
     const json* id = Find(*ids, name);
     if (!id) Fail(ext_path + ".attributes has no " + name + " although the primitive uses it");
     const uint64_t uid = Unsigned(*id, ext_path + ".attributes." + name);
@@ -630,13 +642,11 @@ void Reader::ReadPlainPrimitive(const json& primitive, const std::string& path, 
   const json& attributes = *Find(primitive, "attributes");  // checked by ReadPrimitive
   uint64_t count = 0;
   for (const char* name : kAttributeNames) {
-    const json* accessor_index = Find(attributes, name);
-    if (!accessor_index) continue;
     const std::string user = path + ".attributes." + name;
-    const uint64_t ai = Index(*accessor_index, accessor_count_, user, "accessor");
-    const Accessor a = ParseAccessor(ai, user);
+    const auto found = AttributeAccessor(attributes, name, user);
+    if (!found) continue;
+    const auto& [ai, a] = *found;
     const std::string n(name);
-    CheckAttributeFormat(n, a, source_ + ": " + user);
     if (count != 0 && a.count != count) {
       Fail(user + ": " + std::to_string(a.count) + " elements but the primitive's other attributes have " +
            std::to_string(count));
