@@ -239,7 +239,7 @@ TEST(DualQuatSkinning, RigidInfluenceEqualsTheMatrix) {
   std::vector<DualQuat> dq(2);
   DualQuatsFromMatrices(m, dq);
   std::vector<float> op(6), on(6);
-  DualQuatSkinningJob job{dq, p, nrm, j, w, op, on};
+  DualQuatSkinningJob job{{p, nrm, j, w, op, on}, dq};
   ASSERT_TRUE(job.Validate());
   job.Run(1);
   const glm::vec3 want = glm::vec3(m1 * glm::vec4(0.01f, 0.02f, 0.03f, 1.0f));

@@ -34,15 +34,7 @@ struct Cloud {
 };
 
 SkinningJob Job(Cloud& c, std::span<const glm::mat4> m) {
-  SkinningJob j;
-  j.joint_matrices = m;
-  j.positions = c.positions;
-  j.normals = c.normals;
-  j.joints = c.joints;
-  j.weights = c.weights;
-  j.out_positions = c.out_p;
-  j.out_normals = c.out_n;
-  return j;
+  return SkinningJob{{c.positions, c.normals, c.joints, c.weights, c.out_p, c.out_n}, m};
 }
 
 TEST(SkinningJob, RestPoseLeavesTheMeshAlone) {
@@ -204,15 +196,7 @@ BendResult Bend(const Bendable& b, int joint) {
   pose[joint] = glm::angleAxis(-kPi / 2, glm::dvec3(1, 0, 0));  // flexion: -Z turns towards -Y (palmar)
   const auto m = SkinMatrices(b.skeleton, pose);
   std::vector<float> posed(b.positions.size()), posed_n(b.positions.size());
-  SkinningJob skin;
-  skin.joint_matrices = m;
-  skin.positions = b.positions;
-  skin.normals = b.normals;
-  skin.joints = b.joints;
-  skin.weights = b.weights;
-  skin.out_positions = posed;
-  skin.out_normals = posed_n;
-  skin.Run(2);
+  SkinningJob{{b.positions, b.normals, b.joints, b.weights, posed, posed_n}, m}.Run(2);
   BendResult r;
   r.stats = DeformationJob{b.positions, posed, b.hand->mesh.indices, b.joints, b.weights, m, 0.1f}.Run(2);
   const int bent_finger = static_cast<int>(*JointFinger(joint));

@@ -30,7 +30,7 @@ void DualQuatsFromMatrices(std::span<const glm::mat4> matrices, std::span<DualQu
 }
 
 bool DualQuatSkinningJob::Validate() const {
-  return ValidSkinningArrays(positions, normals, joints, weights, out_positions, out_normals, joint_dual_quats.size());
+  return Valid(joint_dual_quats.size());
 }
 
 void DualQuatSkinningJob::Run(unsigned threads) const {

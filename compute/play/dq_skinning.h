@@ -8,6 +8,8 @@
 
 #include <glm/glm.hpp>
 
+#include "compute/rig/skinning.h"
+
 namespace handrig {
 
 // A rigid transform as a unit dual quaternion: real = rotation, dual = 0.5 * (0, t) * real.
@@ -21,14 +23,8 @@ struct DualQuat {
 // representable and must not be present). out.size() must equal matrices.size().
 void DualQuatsFromMatrices(std::span<const glm::mat4> matrices, std::span<DualQuat> out);
 
-struct DualQuatSkinningJob {
+struct DualQuatSkinningJob : SkinnedArrays {
   std::span<const DualQuat> joint_dual_quats;  // per skin joint: posed world x inverse bind, rigid
-  std::span<const float> positions;            // rest positions, xyz per vertex (model space)
-  std::span<const float> normals;              // rest unit normals, xyz per vertex; empty: positions only
-  std::span<const uint16_t> joints;            // 4 joint indices per vertex
-  std::span<const float> weights;              // 4 weights per vertex (summing to 1)
-  std::span<float> out_positions;              // out: xyz per vertex
-  std::span<float> out_normals;                // out: unit normals (when normals are given)
 
   bool Validate() const;
   // Throws RigError when Validate fails; threads = 0 uses every core.

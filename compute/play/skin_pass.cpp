@@ -90,13 +90,13 @@ std::string SkinMesh::Problem() const {
 void SkinOnCpu(SkinMethod method, const SkinMesh& mesh, std::span<const glm::mat4> m, std::span<float> out_positions,
                std::span<float> out_normals, unsigned threads) {
   if (method == SkinMethod::Linear) {
-    SkinningJob job{m, mesh.positions, mesh.normals, mesh.joints, mesh.weights, out_positions, out_normals};
+    SkinningJob job{{mesh.positions, mesh.normals, mesh.joints, mesh.weights, out_positions, out_normals}, m};
     job.Run(threads);
     return;
   }
   std::vector<DualQuat> dq(m.size());
   DualQuatsFromMatrices(m, dq);
-  DualQuatSkinningJob job{dq, mesh.positions, mesh.normals, mesh.joints, mesh.weights, out_positions, out_normals};
+  DualQuatSkinningJob job{{mesh.positions, mesh.normals, mesh.joints, mesh.weights, out_positions, out_normals}, dq};
   job.Run(threads);
 }
 

@@ -5,9 +5,7 @@
 
 namespace handrig {
 
-bool ValidSkinningArrays(std::span<const float> positions, std::span<const float> normals,
-                         std::span<const uint16_t> joints, std::span<const float> weights,
-                         std::span<const float> out_positions, std::span<const float> out_normals, size_t joint_count) {
+bool SkinnedArrays::Valid(size_t joint_count) const {
   const size_t n = positions.size() / 3;
   if (positions.size() % 3 != 0 || joints.size() != 4 * n || weights.size() != 4 * n || out_positions.size() != 3 * n) {
     return false;
@@ -20,7 +18,7 @@ bool ValidSkinningArrays(std::span<const float> positions, std::span<const float
 }
 
 bool SkinningJob::Validate() const {
-  return ValidSkinningArrays(positions, normals, joints, weights, out_positions, out_normals, joint_matrices.size());
+  return Valid(joint_matrices.size());
 }
 
 void SkinningJob::Run(unsigned threads) const {
