@@ -35,6 +35,27 @@ inline CommandRun RunShell(const std::string& command_line) {
   return r;
 }
 
+struct SplitRun {
+  int exit_code = -1;  // as CommandRun::code
+  std::string out;     // stdout
+  std::string err;     // stderr
+};
+
+// Runs a shell command line with stdout and stderr kept apart (stderr through the file `err_path`).
+inline SplitRun RunShellSplit(const std::string& command_line, const std::string& err_path) {
+  SplitRun r;
+  FILE* p = popen((command_line + " 2>'" + err_path + "'").c_str(), "r");
+  if (!p) return r;
+  std::array<char, 65536> buf;
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+  const int status = pclose(p);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream err(err_path);
+  r.err.assign(std::istreambuf_iterator<char>(err), {});
+  return r;
+}
+
 // The handrig binary as a shell prefix, with the tests' pipeline cache; `validation` also puts
 // the child under the Khronos layers (synchronization validation included).
 inline std::string HandrigCommand(bool validation = false) {

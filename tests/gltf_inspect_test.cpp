@@ -5,21 +5,18 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <unistd.h>
 
 #include <nlohmann/json.hpp>
 
 #include "io/gltf/hand_model_glb.h"
+#include "tests/cli_run.h"
 #include "tests/gltf_test_model.h"
 
 namespace handrig {
 namespace {
 
-struct CommandResult {
-  int exit_code = -1;
-  std::string out, err;
-};
+using CommandResult = handrig::test::SplitRun;
 
 class GltfInspect : public ::testing::Test {
  protected:
@@ -34,20 +31,7 @@ class GltfInspect : public ::testing::Test {
   void TearDown() override { std::filesystem::remove_all(dir_); }
 
   CommandResult Handrig(const std::string& args) {
-    const auto err_path = dir_ / "stderr.txt";
-    const std::string command = "'" + bin_ + "' " + args + " 2>'" + err_path.string() + "'";
-    CommandResult run;
-    FILE* pipe = popen(command.c_str(), "r");
-    char buffer[4096];
-    size_t n;
-    while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0) run.out.append(buffer, n);
-    const int status = pclose(pipe);
-    run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    std::ifstream err(err_path);
-    std::stringstream ss;
-    ss << err.rdbuf();
-    run.err = ss.str();
-    return run;
+    return handrig::test::RunShellSplit("'" + bin_ + "' " + args, (dir_ / "stderr.txt").string());
   }
 
   std::string bin_;

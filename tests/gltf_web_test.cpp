@@ -8,7 +8,6 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <sstream>
 #include <unistd.h>
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -19,6 +18,7 @@
 #include "io/gltf/skeleton.h"
 #include "io/gltf/skin_slots.h"
 #include "io/gltf/skin_weights.h"
+#include "tests/cli_run.h"
 #include "tests/gltf_test_model.h"
 
 namespace handrig {
@@ -27,10 +27,7 @@ namespace {
 using nlohmann::json;
 namespace fs = std::filesystem;
 
-struct Output {
-  int exit_code = -1;
-  std::string out, err;
-};
+using Output = handrig::test::SplitRun;
 
 class GltfWeb : public ::testing::Test {
  protected:
@@ -103,21 +100,7 @@ class GltfWeb : public ::testing::Test {
     command += (fs::path(HANDRIG_WEB_DIR) / script).string();
     command += "' ";
     command += args;
-    command += " 2>'";
-    command += err_path.string();
-    command += "'";
-    Output output;
-    FILE* pipe = popen(command.c_str(), "r");
-    char buffer[65536];
-    size_t n;
-    while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0) output.out.append(buffer, n);
-    const int status = pclose(pipe);
-    output.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    std::ifstream err(err_path);
-    std::stringstream ss;
-    ss << err.rdbuf();
-    output.err = ss.str();
-    return output;
+    return handrig::test::RunShellSplit(command, err_path.string());
   }
   // Shell-quoted path (built by appending: GCC 12 warns falsely on "literal" + std::string).
   static std::string Quote(const std::string& path) {
