@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <utility>
 
 #include "io/can/sample_assembler.h"
 
@@ -66,24 +67,13 @@ size_t Find(const std::vector<CanFrame>& frames, uint32_t id, uint16_t counter) 
   return 0;
 }
 
+// Every error count is zero but the one or two named.
 void ExpectClean(const LinkStats& s, const std::string& except = "", const std::string& also = "") {
-  if (except != "lost" && also != "lost") {
-    EXPECT_EQ(s.lost, 0u);
-  }
-  if (except != "duplicated" && also != "duplicated") {
-    EXPECT_EQ(s.duplicated, 0u);
-  }
-  if (except != "reordered" && also != "reordered") {
-    EXPECT_EQ(s.reordered, 0u);
-  }
-  if (except != "late" && also != "late") {
-    EXPECT_EQ(s.late, 0u);
-  }
-  if (except != "malformed" && also != "malformed") {
-    EXPECT_EQ(s.malformed, 0u);
-  }
-  if (except != "unknown" && also != "unknown") {
-    EXPECT_EQ(s.unknown_ids, 0u);
+  const std::pair<const char*, uint64_t> counts[] = {{"lost", s.lost}, {"duplicated", s.duplicated},
+                                                     {"reordered", s.reordered}, {"late", s.late},
+                                                     {"malformed", s.malformed}, {"unknown", s.unknown_ids}};
+  for (const auto& [name, count] : counts) {
+    if (except != name && also != name) EXPECT_EQ(count, 0u) << name;
   }
   EXPECT_EQ(s.resyncs, 0u);
 }
