@@ -11,10 +11,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "compute/rig/rig.h"
-#include "io/gltf/hand_model_glb.h"
 #include "tests/cli_run.h"
-#include "tests/rig_test_hands.h"
+#include "tests/rig_test_model.h"
 #include "tools/app/play_session.h"
 
 namespace fs = std::filesystem;
@@ -27,10 +25,7 @@ class AppPlaySession : public ::testing::Test {
   static void SetUpTestSuite() {
     dir_ = fs::temp_directory_path() / ("handrig-app-session-" + std::to_string(::getpid()));
     fs::create_directories(dir_);
-    const synth::GeneratedHand& g = test::CachedHand(20'000);
-    RigHandOptions o;
-    o.threads = 2;
-    io::WriteHandModelGlb(model_path().string(), RigHand(nullptr, g.mesh, *g.truth, o).model);
+    test::WriteTestModel(model_path().string());
     // 0.5 s at 240 Hz: 120 whole-hand samples, and what the simulator moved each joint to.
     const test::CommandRun r = test::RunHandrig("sim --model " + model_path().string() + " --to " + log().string() +
                                                 " --truth " + truth().string() + " --duration 0.5 --rate 240 --motion mixed");

@@ -15,16 +15,13 @@
 
 #include <nlohmann/json.hpp>
 
-#include "compute/rig/rig.h"
-#include "io/gltf/hand_model_glb.h"
-#include "tests/rig_test_hands.h"
+#include "tests/rig_test_model.h"
 #include "tests/uml/uml_run.h"
 
 namespace handrig::test {
 namespace {
 
 namespace fs = std::filesystem;
-using handrig::test::CachedHand;
 
 class CanUml : public ::testing::Test {
  protected:
@@ -161,12 +158,7 @@ TEST_F(CanUml, SimPacedToTheBusLosesNothingAndCandumpAgrees) {
 // CAN FD frames either way): latency from the kernel's receive timestamp to the skinning fence,
 // and a 0.5 s stall of the player (SIGSTOP) that may cost at most one stale sample.
 TEST_F(CanUml, PlayOverSocketCanKeepsUpWithUdpAndAStallCostsOneStaleSample) {
-  {
-    const synth::GeneratedHand& g = CachedHand(20'000);
-    RigHandOptions o;
-    o.threads = 2;
-    io::WriteHandModelGlb(Path("model.glb"), RigHand(nullptr, g.mesh, *g.truth, o).model);
-  }
+  WriteTestModel(Path("model.glb"));
   const std::string script =
       GuestPrelude() +
       "play_run() {  # NAME SOURCE SINK STALL SIM-ARGS...\n"
@@ -252,12 +244,7 @@ TEST_F(CanUml, PlayOverSocketCanKeepsUpWithUdpAndAStallCostsOneStaleSample) {
 // (curl in the guest) and /health counts the samples the socket delivered.
 TEST_F(CanUml, ServeStreamsTheHandFromSocketCan) {
   fs::create_directories(dir_ / "models");
-  {
-    const synth::GeneratedHand& g = CachedHand(20'000);
-    RigHandOptions o;
-    o.threads = 2;
-    io::WriteHandModelGlb(Path("models/alice.glb"), RigHand(nullptr, g.mesh, *g.truth, o).model);
-  }
+  WriteTestModel(Path("models/alice.glb"));
   const std::string script =
       GuestPrelude() +
       "$H serve models --listen 127.0.0.1:18080 --model alice --source can:vcan0 > serve.log 2>&1 & SV=$!\n"

@@ -24,6 +24,7 @@
 #include "io/gltf/take_glb.h"
 #include "tests/bvh_reader.h"
 #include "tests/rig_test_hands.h"
+#include "tests/rig_test_model.h"
 
 #include <glm/gtc/quaternion.hpp>
 
@@ -54,11 +55,7 @@ class PlayCli : public ::testing::Test {
     dir_ = fs::temp_directory_path() / ("handrig-play-" + std::to_string(::getpid()));
     fs::create_directories(dir_);
     // `handrig rig -o` is not wired in this branch yet: rig the generated hand directly.
-    const synth::GeneratedHand& g = test::CachedHand(20'000);
-    RigHandOptions o;
-    o.threads = 2;
-    const RiggedHand hand = RigHand(nullptr, g.mesh, *g.truth, o);
-    io::WriteHandModelGlb(model().string(), hand.model);
+    test::WriteTestModel(model().string());
   }
   // HANDRIG_KEEP_TEST_FILES=1 keeps the model, logs, stats and frames for a look.
   static void TearDownTestSuite() {
