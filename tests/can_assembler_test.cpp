@@ -73,7 +73,9 @@ void ExpectClean(const LinkStats& s, const std::string& except = "", const std::
                                                      {"reordered", s.reordered}, {"late", s.late},
                                                      {"malformed", s.malformed}, {"unknown", s.unknown_ids}};
   for (const auto& [name, count] : counts) {
-    if (except != name && also != name) EXPECT_EQ(count, 0u) << name;
+    if (except != name && also != name) {
+      EXPECT_EQ(count, 0u) << name;
+    }
   }
   EXPECT_EQ(s.resyncs, 0u);
 }
