@@ -22,16 +22,22 @@ struct CommandRun {
   std::string output;  // stdout + stderr
 };
 
+// Runs a shell line, its stdout into `out`; the exit status (-1: did not exit normally, or could
+// not start).
+inline int ReadCommand(const std::string& shell_line, std::string& out) {
+  FILE* p = popen(shell_line.c_str(), "r");
+  if (!p) return -1;
+  std::array<char, 65536> buf;
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) out.append(buf.data(), n);
+  const int status = pclose(p);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
 // Runs a shell command line; stderr is folded into the output.
 inline CommandRun RunShell(const std::string& command_line) {
   CommandRun r;
-  FILE* p = popen((command_line + " 2>&1").c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.output.append(buf.data(), n);
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.code = ReadCommand(command_line + " 2>&1", r.output);
   return r;
 }
 
@@ -44,13 +50,7 @@ struct SplitRun {
 // Runs a shell command line with stdout and stderr kept apart (stderr through the file `err_path`).
 inline SplitRun RunShellSplit(const std::string& command_line, const std::string& err_path) {
   SplitRun r;
-  FILE* p = popen((command_line + " 2>'" + err_path + "'").c_str(), "r");
-  if (!p) return r;
-  std::array<char, 65536> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int status = pclose(p);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.exit_code = ReadCommand(command_line + " 2>'" + err_path + "'", r.out);
   std::ifstream err(err_path);
   r.err.assign(std::istreambuf_iterator<char>(err), {});
   return r;
