@@ -4,6 +4,7 @@ add_library(handrig_engine STATIC
   buffer.cpp
   pipeline.cpp
   sequence.cpp
+  command_buffer.cpp
   offscreen_renderer.cpp
   sanitizer_support.cpp)
 target_include_directories(handrig_engine PUBLIC ${PROJECT_SOURCE_DIR})

@@ -9,6 +9,7 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
+#include "engine/command_buffer.h"
 #include "shaders/spirv.h"
 
 namespace handrig::engine {
@@ -268,15 +269,7 @@ OffscreenRenderer::OffscreenRenderer(Context& ctx, const OffscreenRendererDesc& 
     w.pBufferInfo = &dbi;
     vkUpdateDescriptorSets(dev, 1, &w, 0, nullptr);
 
-    VkCommandPoolCreateInfo cpi{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
-    cpi.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
-    cpi.queueFamilyIndex = ctx.queue_family();
-    Check(vkCreateCommandPool(dev, &cpi, nullptr, &command_pool_), "vkCreateCommandPool");
-    VkCommandBufferAllocateInfo cai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
-    cai.commandPool = command_pool_;
-    cai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
-    cai.commandBufferCount = 1;
-    Check(vkAllocateCommandBuffers(dev, &cai, &cmd_), "vkAllocateCommandBuffers");
+    CreateCommandBuffer(ctx, &command_pool_, &cmd_);
     VkFenceCreateInfo fci{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
     Check(vkCreateFence(dev, &fci, nullptr, &fence_), "vkCreateFence");
     if (ctx.info().timestamp_period_ns > 0) {

@@ -4,6 +4,8 @@
 #include <limits>
 #include <mutex>
 
+#include "engine/command_buffer.h"
+
 namespace handrig::engine {
 
 namespace {
@@ -24,15 +26,7 @@ void MemoryBarrier(VkCommandBuffer cmd, VkPipelineStageFlags src_stage, VkAccess
 Sequence::Sequence(Context& ctx, uint32_t max_dispatches, uint32_t max_timers)
     : ctx_(ctx), max_dispatches_(max_dispatches), max_timers_(max_timers) {
   VkDevice dev = ctx.device();
-  VkCommandPoolCreateInfo cpi{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
-  cpi.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
-  cpi.queueFamilyIndex = ctx.queue_family();
-  Check(vkCreateCommandPool(dev, &cpi, nullptr, &pool_), "vkCreateCommandPool");
-  VkCommandBufferAllocateInfo cai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
-  cai.commandPool = pool_;
-  cai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
-  cai.commandBufferCount = 1;
-  Check(vkAllocateCommandBuffers(dev, &cai, &cmd_), "vkAllocateCommandBuffers");
+  CreateCommandBuffer(ctx, &pool_, &cmd_);
 
   const VkDescriptorPoolSize sizes[] = {{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, max_dispatches * 8},
                                         {VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, max_dispatches * 8},
