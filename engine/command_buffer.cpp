@@ -1,5 +1,7 @@
 #include "engine/command_buffer.h"
 
+#include <mutex>
+
 namespace handrig::engine {
 
 void CreateCommandBuffer(const Context& ctx, VkCommandPool* pool, VkCommandBuffer* cmd) {
@@ -17,6 +19,15 @@ void CreateCommandBuffer(const Context& ctx, VkCommandPool* pool, VkCommandBuffe
     *pool = VK_NULL_HANDLE;
   }
   Check(r, "vkAllocateCommandBuffers");
+}
+
+void SubmitCommandBuffer(Context& ctx, VkCommandBuffer cmd, VkFence fence, const char* what) {
+  Check(vkResetFences(ctx.device(), 1, &fence), "vkResetFences");
+  VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
+  si.commandBufferCount = 1;
+  si.pCommandBuffers = &cmd;
+  std::lock_guard lock(ctx.queue_mutex());
+  Check(vkQueueSubmit(ctx.queue(), 1, &si, fence), what);
 }
 
 }  // namespace handrig::engine

@@ -748,14 +748,7 @@ void OffscreenRenderer::Render(const RenderFrame& frame) {
   if (queries_) vkCmdWriteTimestamp(cmd_, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, queries_, 1);
   Check(vkEndCommandBuffer(cmd_), "vkEndCommandBuffer");
 
-  Check(vkResetFences(dev, 1, &fence_), "vkResetFences");
-  VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
-  si.commandBufferCount = 1;
-  si.pCommandBuffers = &cmd_;
-  {
-    std::lock_guard lock(ctx_.queue_mutex());
-    Check(vkQueueSubmit(ctx_.queue(), 1, &si, fence_), "vkQueueSubmit(render)");
-  }
+  SubmitCommandBuffer(ctx_, cmd_, fence_, "vkQueueSubmit(render)");
   in_flight_ = true;
   WaitForFrame(kWaitTimeoutNs);
 

@@ -218,14 +218,7 @@ void Sequence::End() {
 void Sequence::Submit() {
   if (recording_) End();
   if (pending_) Wait();
-  Check(vkResetFences(ctx_.device(), 1, &fence_), "vkResetFences");
-  VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
-  si.commandBufferCount = 1;
-  si.pCommandBuffers = &cmd_;
-  {
-    std::lock_guard lock(ctx_.queue_mutex());
-    Check(vkQueueSubmit(ctx_.queue(), 1, &si, fence_), "vkQueueSubmit");
-  }
+  SubmitCommandBuffer(ctx_, cmd_, fence_, "vkQueueSubmit");
   pending_ = true;
 }
 
