@@ -189,8 +189,10 @@ TEST_F(ServeCli, LiveStreamCarriesThePlayersJointTransforms) {
   for (size_t i = 0; i < poses.size(); ++i) {
     ASSERT_EQ(poses[i].translations.size(), 75u);
     ASSERT_EQ(poses[i].rotations.size(), 100u);
-    if (i) EXPECT_GT(poses[i].seq, poses[i - 1].seq);
-    if (i) EXPECT_GT(poses[i].t, poses[i - 1].t);
+    if (i) {
+      EXPECT_GT(poses[i].seq, poses[i - 1].seq);
+      EXPECT_GT(poses[i].t, poses[i - 1].t);
+    }
     for (int j = 0; j < 25; ++j) {
       const double* q = &poses[i].rotations[4 * j];
       EXPECT_NEAR(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3], 1.0, 1e-5);
