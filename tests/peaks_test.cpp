@@ -30,7 +30,9 @@ TEST(Peaks, FiveFingerEnvelopeGivesFiveProminentPeaks) {
   std::sort(top.begin(), top.end());
   for (int f = 0; f < 5; ++f) EXPECT_NEAR(static_cast<float>(top[f]), centres[f], 3.0f);
   // Everything after the fifth is noise: far less prominent.
-  if (peaks.size() > 5) EXPECT_LT(peaks[5].prominence, 0.1f * peaks[4].prominence);
+  if (peaks.size() > 5) {
+    EXPECT_LT(peaks[5].prominence, 0.1f * peaks[4].prominence);
+  }
   // The valley between the second and third bump is at their midpoint.
   const size_t v = ArgMinBetween(s, ok, top[1], top[2], false);
   EXPECT_NEAR(static_cast<float>(v), 250.f, 6.f);

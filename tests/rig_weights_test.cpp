@@ -384,7 +384,9 @@ TEST_F(SkinWeightsPassTest, GpuMatchesAtTheShortestAndALongReach) {
     EXPECT_TRUE(gpu.stats.converged);
     ExpectSameResults(cpu, gpu);
     std::printf("reach %u: %u sweeps, %u fallback vertices\n", reach, gpu.stats.sweeps, gpu.stats.fallback_vertices);
-    if (reach == 2) EXPECT_GT(cpu.stats.fallback_vertices, 0u);
+    if (reach == 2) {
+      EXPECT_GT(cpu.stats.fallback_vertices, 0u);
+    }
   }
 }
 
