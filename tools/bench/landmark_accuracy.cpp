@@ -94,6 +94,7 @@ HandResult EvaluateHand(const synth::HandParams& params, LandmarkFinder& finder,
     for (int j = 0; j < kJointCount; ++j) {
       const glm::dvec3 t = truth.joints[j], e = found.landmarks.joints[j];
       r.joints[j].full = glm::length(e - t) * scale;
+      r.joints[j].sigma = found.diagnostics.uncertainty_mm[j];
       const int parent = kJointParents[j];
       if (parent >= 0) {
         const glm::dvec3 bone = glm::normalize(t - truth.joints[parent]);

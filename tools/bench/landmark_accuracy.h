@@ -24,6 +24,7 @@ std::string HandVariantName(const synth::HandParams& params);
 struct JointError {
   double along = 0;   // signed error along the joint's bone (truth parent -> joint), mm
   double full = 0;    // 3-D distance, mm
+  double sigma = 0;   // the uncertainty the finder reported for it (one standard deviation), mm
 };
 
 struct HandResult {

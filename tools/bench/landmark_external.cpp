@@ -139,6 +139,7 @@ ScoredHand ScoreTestHand(const testhands::TestHand& h, LandmarkFinder& finder, c
     s.hand_right = found.landmarks.hand == h.hand;
     const auto& e = found.landmarks.joints;
     for (int k = 0; k < kJointCount; ++k) {
+      s.joints[k].sigma = found.diagnostics.uncertainty_mm[k];
       if (h.joints) {
         const dvec3 t = (*h.joints)[k];
         s.joints[k].full = glm::length(e[k] - t) * scale;
@@ -160,12 +161,15 @@ ScoredHand ScoreTestHand(const testhands::TestHand& h, LandmarkFinder& finder, c
 std::string ClassTable(const std::string& title, const std::vector<ScoredHand>& hands) {
   // Issue 11's targets per class (tips in 3-D, the others along the finger).
   constexpr std::array<const char*, kJointClassCount> kTargets = {"3-D <= 1.5", "<= 3", "<= 3", "<= 5", "-", "-"};
+  // The last column: how many of the 3-D errors lie within one and two of the uncertainties the
+  // finder reported (joint_uncertainty_mm), a check that they mean what they say.
   std::string out = "**" + title +
-                    "**\n\n| joints | along the finger: median / max (mm) | 3-D: median / max (mm) | joints scored | target (mm) |\n"
-                    "|---|---|---|---|---|\n";
+                    "**\n\n| joints | along the finger: median / max (mm) | 3-D: median / max (mm) | joints scored | target (mm) | 3-D within 1 / 2 reported sigma |\n"
+                    "|---|---|---|---|---|---|\n";
   char buf[512];
   for (int c = 0; c < kJointClassCount; ++c) {
     std::vector<double> along, full;
+    size_t within1 = 0, within2 = 0;
     for (const ScoredHand& h : hands) {
       if (!h.ok) continue;
       for (int k = 0; k < kJointCount; ++k) {
@@ -173,16 +177,19 @@ std::string ClassTable(const std::string& title, const std::vector<ScoredHand>& 
         if (!h.has_joint_truth && ClassOf(k) != JointClass::Tip) continue;
         along.push_back(std::abs(h.joints[k].along));
         full.push_back(h.joints[k].full);
+        within1 += h.joints[k].full <= h.joints[k].sigma;
+        within2 += h.joints[k].full <= 2.0 * h.joints[k].sigma;
       }
     }
     if (along.empty()) {
       const bool any = std::any_of(hands.begin(), hands.end(), [](const ScoredHand& h) { return h.ok; });
       const char* why = any ? "no truth" : "none accepted";
-      std::snprintf(buf, sizeof(buf), "| %s | %s | %s | 0 | %s |\n", kJointClassNames[c], why, why, kTargets[c]);
+      std::snprintf(buf, sizeof(buf), "| %s | %s | %s | 0 | %s | - |\n", kJointClassNames[c], why, why, kTargets[c]);
     } else {
-      std::snprintf(buf, sizeof(buf), "| %s | %.2f / %.2f | %.2f / %.2f | %zu | %s |\n", kJointClassNames[c], Median(along),
-                    *std::max_element(along.begin(), along.end()), Median(full), *std::max_element(full.begin(), full.end()),
-                    along.size(), kTargets[c]);
+      std::snprintf(buf, sizeof(buf), "| %s | %.2f / %.2f | %.2f / %.2f | %zu | %s | %.0f %% / %.0f %% |\n", kJointClassNames[c],
+                    Median(along), *std::max_element(along.begin(), along.end()), Median(full),
+                    *std::max_element(full.begin(), full.end()), along.size(), kTargets[c],
+                    100.0 * within1 / along.size(), 100.0 * within2 / along.size());
     }
     out += buf;
   }
