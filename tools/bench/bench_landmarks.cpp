@@ -20,6 +20,7 @@
 #include <cstring>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include <spdlog/spdlog.h>
@@ -213,25 +214,33 @@ static int Run(int argc, char** argv) {
     for (int i = 0; i < hands + held_back; ++i) {
       const bool is_held = i >= hands;
       const auto params = bench::WideHand(is_held ? i - hands : i, vertices, is_held ? kHeldBackSeed : seed);
-      bench::ScoredHand r = bench::ScoreGenerated(bench::EvaluateHand(params, finder, options), vertices);
+      // Generated once: scored, then saved, dumped or copied for stability from the same mesh. A
+      // draw the generator cannot build is a row with its error and nothing else.
+      std::optional<synth::GeneratedHand> g;
+      bench::HandResult evaluated;
+      try {
+        g = synth::GenerateHand(params);
+      } catch (const std::exception& e) {
+        evaluated.params = params;
+        evaluated.error = std::string("the generator failed: ") + e.what();
+      }
+      if (g) evaluated = bench::EvaluateHand(params, *g, finder, options);
+      bench::ScoredHand r = bench::ScoreGenerated(evaluated, vertices);
       r.held_back = is_held;
       if (verbose || !r.ok) PrintHand(r);
       (is_held ? held : tune).push_back(r);
-      // A draw the generator cannot build (its error is the hand's row) has nothing to save.
-      const bool generated = r.error.rfind("the generator failed", 0) != 0;
-      if (generated && (stability || dump || !save_dir.empty())) {
-        const synth::GeneratedHand g = synth::GenerateHand(params);
+      if (g) {
         if (!save_dir.empty()) {
           const std::string base = save_dir + "/seed-" + std::to_string(params.seed);
-          io::WritePly(base + ".ply", g.mesh, io::PlyEncoding::kBinaryLittleEndian, bench::HandVariantName(params));
+          io::WritePly(base + ".ply", g->mesh, io::PlyEncoding::kBinaryLittleEndian, bench::HandVariantName(params));
           io::LandmarksReport truth;
-          truth.landmarks = *g.truth;
+          truth.landmarks = *g->truth;
           truth.frame = "input";
           truth.device = "cpu";
           io::WriteReportJson(base + ".truth.json", truth);
         }
-        if (dump) DumpHand(dump.get(), "generator", r.name, is_held, finder, g.mesh, options);
-        if (stability) stab.Add(r.name, bench::CheckStability(g.mesh, g.truth->units, finder, options, 7));
+        if (dump) DumpHand(dump.get(), "generator", r.name, is_held, finder, g->mesh, options);
+        if (stability) stab.Add(r.name, bench::CheckStability(g->mesh, g->truth->units, finder, options, 7));
       }
     }
     print_group("generator: " + std::to_string(tune.size()) + " varied hands of ~" + std::to_string(vertices) + " vertices", tune);

@@ -74,15 +74,22 @@ std::string HandVariantName(const synth::HandParams& p) {
 }
 
 HandResult EvaluateHand(const synth::HandParams& params, LandmarkFinder& finder, const LandmarkOptions& options) {
-  HandResult r;
-  r.params = params;
   synth::GeneratedHand g;
   try {
     g = synth::GenerateHand(params);
   } catch (const std::exception& e) {
+    HandResult r;
+    r.params = params;
     r.error = std::string("the generator failed: ") + e.what();
     return r;
   }
+  return EvaluateHand(params, g, finder, options);
+}
+
+HandResult EvaluateHand(const synth::HandParams& params, const synth::GeneratedHand& g, LandmarkFinder& finder,
+                        const LandmarkOptions& options) {
+  HandResult r;
+  r.params = params;
   const HandLandmarks& truth = *g.truth;
   const auto t0 = std::chrono::steady_clock::now();
   try {

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "compute/landmark_finder.h"
+#include "tools/synth/generate.h"
 #include "tools/synth/hand_params.h"
 
 namespace handrig::bench {
@@ -38,6 +39,9 @@ struct HandResult {
 
 // Generates hand `index` and runs the finder on it.
 HandResult EvaluateHand(const synth::HandParams& params, LandmarkFinder& finder, const LandmarkOptions& options);
+// The same on a hand already generated from `params` (a caller that also keeps the mesh).
+HandResult EvaluateHand(const synth::HandParams& params, const synth::GeneratedHand& hand, LandmarkFinder& finder,
+                        const LandmarkOptions& options);
 
 // A Markdown table: per joint group, max |along| and max 3-D error over the hands, and tips.
 std::string AccuracyTable(const std::vector<HandResult>& results);
