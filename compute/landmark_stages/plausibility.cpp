@@ -1,5 +1,6 @@
 #include "compute/landmark_stages/plausibility.h"
 
+#include <array>
 #include <cstdio>
 
 namespace handrig::stages {
@@ -22,6 +23,7 @@ void PlausibilityJob::Run() const {
     std::snprintf(buf, sizeof(buf), "the middle finger's tip lies %.0f mm from the wrist", hand_length);
     throw HandError(std::string("the landmarks are not a hand's: ") + buf + advice);
   }
+  std::array<double, 5> lines{};  // per finger its length: the thumb's chain, a finger's line
   for (int f = 0; f < 5; ++f) {
     const std::string name = FingerPhrase(f);
     // Fingertips lie beyond the palm, away from the wrist.
@@ -34,7 +36,7 @@ void PlausibilityJob::Run() const {
     // The thumb's line starts level with its web, which on a thumb laid along the index lies near
     // its tip: its length is the chain's, tip to CMC (a finger's line is its free part, which a
     // curled finger lacks).
-    const double line = glm::length(J[f][3] - (f == 0 ? J[0][0] : bases[f]));
+    const double line = lines[f] = glm::length(J[f][3] - (f == 0 ? J[0][0] : bases[f]));
     if (line < 0.1 * hand_length || line > 0.75 * hand_length) {
       const std::string what = name + " is " + std::to_string(int(line)) + " mm long in a hand of " +
                                std::to_string(int(hand_length)) + " mm";
@@ -74,9 +76,9 @@ void PlausibilityJob::Run() const {
   // the row's ends were swapped. Measured on accepted hands of all sources: at most 1.46 times
   // (a touching middle finger whose line starts high); a pointing hand's index 2.6 times.
   constexpr double kMaxToMiddle = 1.6;
-  const double middle = glm::length(J[2][3] - bases[2]);
+  const double middle = lines[2];
   for (int f = 1; f < 5; ++f) {
-    const double line = glm::length(J[f][3] - bases[f]);
+    const double line = lines[f];
     if (f == 2 || !(middle > 0) || line <= kMaxToMiddle * middle) continue;
     char buf[160];
     std::snprintf(buf, sizeof(buf), "%s is %.1f times as long as the middle finger (%.0f and %.0f mm): a curled finger shows its knuckle as a tip",
