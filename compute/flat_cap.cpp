@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 #include "core/parallel_for.h"
 
@@ -48,11 +49,21 @@ dvec3 Cross(std::span<const float> p, std::span<const uint32_t> idx, size_t t) {
 
 }  // namespace
 
-bool FlatCapJob::Validate() const {
-  if (!out || positions.size() % 3 != 0 || indices.size() % 3 != 0) return false;
-  if (!(tolerance > 0) || !(max_angle_deg > 0 && max_angle_deg < 45) || max_candidates < 1) return false;
+JobCheck FlatCapJob::Validate() const {
+  if (!out) return {"out: none"};
+  if (positions.size() % 3 != 0) return {"positions: " + std::to_string(positions.size()) + " floats, not xyz triples"};
+  if (indices.size() % 3 != 0) return {"indices: " + std::to_string(indices.size()) + ", not whole triangles"};
+  if (!(tolerance > 0)) return {"tolerance: " + std::to_string(tolerance) + ", not > 0"};
+  if (!(max_angle_deg > 0 && max_angle_deg < 45)) return {"max_angle_deg: " + std::to_string(max_angle_deg) + ", not in (0, 45)"};
+  if (max_candidates < 1) return {"max_candidates: " + std::to_string(max_candidates) + ", not >= 1"};
   const size_t n = positions.size() / 3;
-  return std::all_of(indices.begin(), indices.end(), [n](uint32_t v) { return v < n; });
+  for (size_t k = 0; k < indices.size(); ++k) {
+    if (indices[k] >= n) {
+      return {"indices: triangle " + std::to_string(k / 3) + " uses vertex " + std::to_string(indices[k]) + " of " +
+              std::to_string(n)};
+    }
+  }
+  return {};
 }
 
 void FlatCapJob::Run(unsigned threads) const {

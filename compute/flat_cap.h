@@ -16,6 +16,8 @@
 
 #include <glm/glm.hpp>
 
+#include "core/job_check.h"
+
 namespace handrig {
 
 struct FlatCap {
@@ -36,7 +38,7 @@ struct FlatCapJob {
   double min_area = 0.0;              // patches smaller than this (input units squared) are not reported
   std::vector<FlatCap>* out = nullptr;  // out: the planar patches found, largest area first (empty: no plane at all)
 
-  bool Validate() const;
+  JobCheck Validate() const;
   void Run(unsigned threads = 0) const;
 };
 

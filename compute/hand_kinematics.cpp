@@ -156,29 +156,24 @@ void AnglesToLocalRotations(const HandAngles& angles, Handedness hand, std::span
   }
 }
 
-void ForwardKinematicsJob::Validate() const {
-  if (!skeleton) throw std::invalid_argument("forward kinematics: no skeleton");
+JobCheck ForwardKinematicsJob::Validate() const {
+  if (!skeleton) return {"no skeleton"};
   if (local_rotations.size() != static_cast<size_t>(kJointCount)) {
-    throw std::invalid_argument("forward kinematics: " + std::to_string(local_rotations.size()) +
-                                " local rotations, expected " + std::to_string(kJointCount));
+    return {std::to_string(local_rotations.size()) + " local rotations, expected " + std::to_string(kJointCount)};
   }
   if (joints.size() != static_cast<size_t>(kJointCount)) {
-    throw std::invalid_argument("forward kinematics: output holds " + std::to_string(joints.size()) +
-                                " joints, expected " + std::to_string(kJointCount));
+    return {"output holds " + std::to_string(joints.size()) + " joints, expected " + std::to_string(kJointCount)};
   }
   for (int j = 0; j < kJointCount; ++j) {
     const double n = glm::length(local_rotations[j]);
-    if (!(std::fabs(n - 1.0) < 1e-6)) {
-      throw std::invalid_argument("forward kinematics: local rotation of " + Name(j) + " is not a unit quaternion");
-    }
+    if (!(std::fabs(n - 1.0) < 1e-6)) return {"local rotation of " + Name(j) + " is not a unit quaternion"};
   }
-  if (!(std::fabs(glm::length(root.rotation) - 1.0) < 1e-6)) {
-    throw std::invalid_argument("forward kinematics: root rotation is not a unit quaternion");
-  }
+  if (!(std::fabs(glm::length(root.rotation) - 1.0) < 1e-6)) return {"root rotation is not a unit quaternion"};
+  return {};
 }
 
 void ForwardKinematicsJob::Run() const {
-  Validate();
+  if (const JobCheck c = Validate(); !c) throw std::invalid_argument("forward kinematics: " + c.why);
   const HandSkeleton& s = *skeleton;
   for (int j = 0; j < kJointCount; ++j) {
     const RigidTransform rest{s.rest_positions[j], s.rest_rotations[j]};

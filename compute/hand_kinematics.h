@@ -11,6 +11,7 @@
 #include <glm/gtc/quaternion.hpp>
 
 #include "core/hand_joints.h"
+#include "core/job_check.h"
 #include "core/landmarks.h"
 
 namespace handrig {
@@ -80,8 +81,8 @@ struct ForwardKinematicsJob {
   RigidTransform root;                               // hand space -> world
   std::span<const glm::dquat> local_rotations;       // kJointCount unit quaternions, relative to the rest frames
   std::span<RigidTransform> joints;                  // out: kJointCount world transforms
-  void Validate() const;  // throws std::invalid_argument saying which input is wrong
-  void Run() const;       // validates, then computes `joints`
+  JobCheck Validate() const;
+  void Run() const;  // validates (throws std::invalid_argument with the reason), then computes `joints`
 };
 
 }  // namespace handrig

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include "compute/ordered_float.h"
@@ -15,11 +16,26 @@ uint32_t EnvelopeBin(float key, float key_min, float key_max, uint32_t bins) {
   return static_cast<uint32_t>(std::clamp(f, 0.0f, static_cast<float>(bins - 1)));
 }
 
-bool HandNormJob::Validate() const {
+JobCheck HandNormJob::Validate() const {
   const size_t n = positions.size() / 3;
-  return positions.size() % 3 == 0 && n > 0 && n <= UINT32_MAX / 4 && (norms.empty() || norms.size() == n) && bins >= 1 &&
-         bins <= kMaxEnvelopeBins && envelope.size() == bins && envelope_vertex.size() == bins &&
-         std::isfinite(key_min) && std::isfinite(key_max) && key_max > key_min;
+  if (positions.size() % 3 != 0 || n == 0) {
+    return {"positions: " + std::to_string(positions.size()) + " floats, not one or more xyz triples"};
+  }
+  if (n > UINT32_MAX / 4) return {"positions: more than 2^30 vertices"};
+  if (!norms.empty() && norms.size() != n) {
+    return {"norms: " + std::to_string(norms.size()) + " for " + std::to_string(n) + " vertices"};
+  }
+  if (bins < 1 || bins > kMaxEnvelopeBins) {
+    return {"bins: " + std::to_string(bins) + ", not in 1.." + std::to_string(kMaxEnvelopeBins)};
+  }
+  if (envelope.size() != bins || envelope_vertex.size() != bins) {
+    return {"envelope: " + std::to_string(envelope.size()) + " and " + std::to_string(envelope_vertex.size()) + " entries for " +
+            std::to_string(bins) + " bins"};
+  }
+  if (!std::isfinite(key_min) || !std::isfinite(key_max) || !(key_max > key_min)) {
+    return {"key range: [" + std::to_string(key_min) + ", " + std::to_string(key_max) + "] is not finite and increasing"};
+  }
+  return {};
 }
 
 void HandNormJob::Run(unsigned threads) const {

@@ -11,6 +11,7 @@
 
 #include "compute/device_mesh.h"
 #include "engine/pipeline.h"
+#include "core/job_check.h"
 
 namespace handrig {
 
@@ -35,7 +36,7 @@ struct HandNormJob {
   std::span<float> envelope;              // out: largest Hand norm per bin, -1 where the bin is empty
   std::span<uint32_t> envelope_vertex;    // out: the vertex holding it (lowest index on ties), kNoVertex if empty
 
-  bool Validate() const;
+  JobCheck Validate() const;
   // CPU reference; threads = 0 uses every core.
   void Run(unsigned threads = 0) const;
   // Only the per-vertex norms (when requested).

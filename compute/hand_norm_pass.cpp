@@ -29,7 +29,7 @@ HandNormPass::HandNormPass(engine::Context& ctx)
       vertex_pipeline_(ctx, {"hand_norm_vertex", shaders::hand_norm_comp(), 3, sizeof(Push), {1}}) {}
 
 void HandNormPass::Run(const HandNormJob& job, const DeviceMesh& mesh) {
-  if (!job.Validate()) throw std::invalid_argument("HandNormJob: invalid job");
+  if (const JobCheck c = job.Validate(); !c) throw std::invalid_argument("HandNormJob: " + c.why);
   if (mesh.vertex_count() != job.positions.size() / 3) throw std::invalid_argument("HandNormPass: mesh/job mismatch");
   using namespace engine;
   StorageBuffer envelope(ctx_, job.bins * 4, HostAccess::Read);

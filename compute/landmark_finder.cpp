@@ -106,8 +106,8 @@ void ValidateInput(std::span<const float> positions, std::span<const uint32_t> i
 }
 
 // A job the finder filled in itself is malformed only by a bug in the finder.
-void Check(bool valid, const char* stage) {
-  if (!valid) throw std::logic_error(std::string("landmark finder: malformed ") + stage + " job");
+void Check(const JobCheck& check, const char* stage) {
+  if (!check) throw std::logic_error(std::string("landmark finder: malformed ") + stage + " job: " + check.why);
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include <cstring>
 #include <limits>
 #include <memory>
+#include <string>
 #include <unordered_map>
 
 #include "compute/ordered_float.h"
@@ -14,13 +15,20 @@
 
 namespace handrig {
 
-bool MergeTreeJob::Validate() const {
-  if (!result || values.empty() || indices.size() % 3 != 0) return false;
-  if (!include.empty() && include.size() != values.size()) return false;
-  for (uint32_t i : indices) {
-    if (i >= values.size()) return false;
+JobCheck MergeTreeJob::Validate() const {
+  if (!result) return {"result: none"};
+  if (values.empty()) return {"values: none"};
+  if (indices.size() % 3 != 0) return {"indices: " + std::to_string(indices.size()) + ", not whole triangles"};
+  if (!include.empty() && include.size() != values.size()) {
+    return {"include: " + std::to_string(include.size()) + " flags for " + std::to_string(values.size()) + " values"};
   }
-  return true;
+  for (size_t k = 0; k < indices.size(); ++k) {
+    if (indices[k] >= values.size()) {
+      return {"indices: triangle " + std::to_string(k / 3) + " uses vertex " + std::to_string(indices[k]) + " of " +
+              std::to_string(values.size())};
+    }
+  }
+  return {};
 }
 
 namespace {

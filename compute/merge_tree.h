@@ -9,6 +9,8 @@
 #include <span>
 #include <vector>
 
+#include "core/job_check.h"
+
 namespace handrig {
 
 struct MergeEvent {
@@ -33,7 +35,7 @@ struct MergeTreeJob {
   MergeTree* result = nullptr;        // out
   unsigned threads = 0;               // for the sort and the adjacency (0: all); the tree does not depend on it
 
-  bool Validate() const;
+  JobCheck Validate() const;
   void Run() const;
 };
 

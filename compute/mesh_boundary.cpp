@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <string>
 #include <type_traits>
 #include <unordered_map>
 
@@ -11,10 +12,18 @@
 
 namespace handrig {
 
-bool MeshBoundaryJob::Validate() const {
-  if (!boundary || positions.size() % 3 != 0 || indices.size() % 3 != 0) return false;
+JobCheck MeshBoundaryJob::Validate() const {
+  if (!boundary) return {"boundary: none"};
+  if (positions.size() % 3 != 0) return {"positions: " + std::to_string(positions.size()) + " floats, not xyz triples"};
+  if (indices.size() % 3 != 0) return {"indices: " + std::to_string(indices.size()) + ", not whole triangles"};
   const size_t n = positions.size() / 3;
-  return std::all_of(indices.begin(), indices.end(), [n](uint32_t i) { return i < n; });
+  for (size_t k = 0; k < indices.size(); ++k) {
+    if (indices[k] >= n) {
+      return {"indices: triangle " + std::to_string(k / 3) + " uses vertex " + std::to_string(indices[k]) + " of " +
+              std::to_string(n)};
+    }
+  }
+  return {};
 }
 
 namespace {

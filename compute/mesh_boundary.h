@@ -11,6 +11,8 @@
 
 #include <glm/glm.hpp>
 
+#include "core/job_check.h"
+
 namespace handrig {
 
 // A triangle's three edge lengths summed (in the positions' units), in one fixed order.
@@ -30,7 +32,7 @@ struct MeshBoundaryJob {
   // the same pass over the triangles.
   double* edge_length_sum = nullptr;
 
-  bool Validate() const;
+  JobCheck Validate() const;
   void Run(unsigned threads = 0) const;
 };
 

@@ -3,6 +3,7 @@
 #include <array>
 #include <cstring>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "compute/quad_walk.h"
@@ -25,8 +26,12 @@ Moments MomentsFromSums(const double s[10]) {
   return m;
 }
 
-bool MomentsJob::Validate() const {
-  return result != nullptr && positions.size() % 3 == 0 && !positions.empty();
+JobCheck MomentsJob::Validate() const {
+  if (!result) return {"result: none"};
+  if (positions.size() % 3 != 0 || positions.empty()) {
+    return {"positions: " + std::to_string(positions.size()) + " floats, not one or more xyz triples"};
+  }
+  return {};
 }
 
 void MomentsJob::Run(unsigned threads) const {
@@ -68,9 +73,8 @@ MomentsPass::MomentsPass(engine::Context& ctx)
     : ctx_(ctx), pipeline_(ctx, {"moments", shaders::moments_comp(), 2, sizeof(Push), {}}) {}
 
 void MomentsPass::Run(const MomentsJob& job, const DeviceMesh& mesh) {
-  if (!job.Validate() || mesh.vertex_count() != job.positions.size() / 3) {
-    throw std::invalid_argument("MomentsJob: invalid job");
-  }
+  if (const JobCheck c = job.Validate(); !c) throw std::invalid_argument("MomentsJob: " + c.why);
+  if (mesh.vertex_count() != job.positions.size() / 3) throw std::invalid_argument("MomentsPass: mesh/job mismatch");
   using namespace engine;
   std::vector<uint32_t> groups;
   uint32_t total = 0;

@@ -9,6 +9,7 @@
 
 #include "compute/device_mesh.h"
 #include "engine/pipeline.h"
+#include "core/job_check.h"
 
 namespace handrig {
 
@@ -24,7 +25,7 @@ struct MomentsJob {
   float z_min = -1e30f;              // only vertices with q.z >= z_min count
   Moments* result = nullptr;         // out
 
-  bool Validate() const;
+  JobCheck Validate() const;
   void Run(unsigned threads = 0) const;  // CPU reference
 };
 

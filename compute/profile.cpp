@@ -6,6 +6,7 @@
 #include <cstring>
 #include <limits>
 #include <stdexcept>
+#include <string>
 
 #include "compute/ordered_float.h"
 #include "compute/quad_walk.h"
@@ -15,18 +16,31 @@
 
 namespace handrig {
 
-bool ProfileJob::Validate() const {
+JobCheck ProfileJob::Validate() const {
   const size_t cells = axes.size() * bins;
-  if (positions.empty() || positions.size() % 3 != 0 || axes.empty() || axes.size() > kMaxProfileAxes) return false;
-  if (bins < 1 || bins > kMaxProfileBins || quad_stride < 1 || !(spill >= 0) || !std::isfinite(spill)) return false;
+  if (positions.empty() || positions.size() % 3 != 0) {
+    return {"positions: " + std::to_string(positions.size()) + " floats, not one or more xyz triples"};
+  }
+  if (axes.empty() || axes.size() > kMaxProfileAxes) {
+    return {"axes: " + std::to_string(axes.size()) + ", not in 1.." + std::to_string(kMaxProfileAxes)};
+  }
+  if (bins < 1 || bins > kMaxProfileBins) {
+    return {"bins: " + std::to_string(bins) + ", not in 1.." + std::to_string(kMaxProfileBins)};
+  }
+  if (quad_stride < 1) return {"quad_stride: " + std::to_string(quad_stride) + ", not >= 1"};
+  if (!(spill >= 0) || !std::isfinite(spill)) return {"spill: " + std::to_string(spill) + ", not finite and >= 0"};
   if (t_max.size() != cells || t_min.size() != cells || w_max.size() != cells || w_min.size() != cells ||
       count.size() != cells) {
-    return false;
+    return {"outputs: not axes x bins = " + std::to_string(cells) + " cells each"};
   }
-  for (const ProfileAxis& a : axes) {
-    if (!(a.s_max > a.s_min) || !std::isfinite(a.s_min) || !std::isfinite(a.s_max)) return false;
+  for (size_t i = 0; i < axes.size(); ++i) {
+    const ProfileAxis& a = axes[i];
+    if (!(a.s_max > a.s_min) || !std::isfinite(a.s_min) || !std::isfinite(a.s_max)) {
+      return {"axis " + std::to_string(i) + ": s range [" + std::to_string(a.s_min) + ", " + std::to_string(a.s_max) +
+              "] is not finite and increasing"};
+    }
   }
-  return true;
+  return {};
 }
 
 void ProfileJob::Run(unsigned threads) const {
@@ -147,11 +161,8 @@ ProfilePass::ProfilePass(engine::Context& ctx)
     : ctx_(ctx), pipeline_(ctx, {"profile", shaders::profile_comp(), 3, sizeof(Push), {SharedUints(ctx.info())}}) {}
 
 void ProfilePass::Run(const ProfileJob& job, const DeviceMesh& mesh) {
-  if (!job.Validate() || mesh.vertex_count() != job.positions.size() / 3) {
-    throw std::invalid_argument("ProfileJob: invalid job (" + std::to_string(job.axes.size()) + " axes, " +
-                                std::to_string(job.bins) + " bins, s range " +
-                                (job.axes.empty() ? std::string("-") : std::to_string(job.axes[0].s_min) + ".." + std::to_string(job.axes[0].s_max)) + ")");
-  }
+  if (const JobCheck c = job.Validate(); !c) throw std::invalid_argument("ProfileJob: " + c.why);
+  if (mesh.vertex_count() != job.positions.size() / 3) throw std::invalid_argument("ProfilePass: mesh/job mismatch");
   using namespace engine;
   const size_t cells = job.axes.size() * job.bins;
   StorageBuffer axes(ctx_, job.axes.size() * sizeof(GpuAxis), HostAccess::Write);

@@ -14,6 +14,7 @@
 
 #include "compute/device_mesh.h"
 #include "engine/pipeline.h"
+#include "core/job_check.h"
 
 namespace handrig {
 
@@ -45,7 +46,7 @@ struct ProfileJob {
   std::span<uint32_t> count;            // out: member vertices per bin
   float spill = 0;                      // > 0: a member's t and w also reach the two neighbouring bins, moved inwards by spill x d / (1 - d / bin length), d its distance past their edge (silhouettes then move continuously as vertices cross bin edges); counts stay per bin
 
-  bool Validate() const;
+  JobCheck Validate() const;
   void Run(unsigned threads = 0) const;  // CPU reference
 };
 

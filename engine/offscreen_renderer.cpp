@@ -143,47 +143,48 @@ glm::vec3 ProjectToPixel(const Camera& camera, const glm::vec3& world, uint32_t 
 // ------------------------------------------------------------------------------------------
 // Inputs
 
-void RenderMesh::Validate() const {
-  if (positions.size() % 3 != 0) {
-    throw RenderError("render mesh: positions hold " + Size(positions.size()) + " floats, not a multiple of 3 (xyz)");
-  }
+JobCheck RenderMesh::Validate() const {
+  if (positions.size() % 3 != 0) return {"positions hold " + Size(positions.size()) + " floats, not a multiple of 3 (xyz)"};
   const size_t n = positions.size() / 3;
-  if (n > std::numeric_limits<uint32_t>::max()) throw RenderError("render mesh: more than 2^32 vertices");
+  if (n > std::numeric_limits<uint32_t>::max()) return {"more than 2^32 vertices"};
   if (!normals.empty() && normals.size() != positions.size()) {
-    throw RenderError("render mesh: " + Size(normals.size() / 3) + " normals for " + Size(n) + " vertices");
+    return {Size(normals.size() / 3) + " normals for " + Size(n) + " vertices"};
   }
   if (!colours.empty() && colours.size() != 4 * n) {
-    throw RenderError("render mesh: " + Size(colours.size()) + " colour bytes for " + Size(n) +
-                      " vertices (RGBA8: 4 per vertex)");
+    return {Size(colours.size()) + " colour bytes for " + Size(n) + " vertices (RGBA8: 4 per vertex)"};
   }
-  if (indices.size() % 3 != 0) {
-    throw RenderError("render mesh: " + Size(indices.size()) + " indices, not whole triangles");
-  }
+  if (indices.size() % 3 != 0) return {Size(indices.size()) + " indices, not whole triangles"};
   for (size_t i = 0; i < indices.size(); ++i) {
-    if (indices[i] >= n) {
-      throw RenderError("render mesh: triangle " + Size(i / 3) + " uses vertex " + Size(indices[i]) + " of " + Size(n));
-    }
+    if (indices[i] >= n) return {"triangle " + Size(i / 3) + " uses vertex " + Size(indices[i]) + " of " + Size(n)};
   }
   for (size_t i = 0; i < positions.size(); ++i) {
-    if (!std::isfinite(positions[i])) {
-      throw RenderError("render mesh: vertex " + Size(i / 3) + " has a non-finite coordinate");
-    }
+    if (!std::isfinite(positions[i])) return {"vertex " + Size(i / 3) + " has a non-finite coordinate"};
   }
+  return {};
 }
 
-void RenderFrame::Validate(uint32_t width, uint32_t height) const {
+JobCheck RenderFrame::Validate(uint32_t width, uint32_t height) const {
   const size_t want = static_cast<size_t>(width) * height * 4;
   if (rgba.size() != want) {
-    throw RenderError("render frame: the output holds " + Size(rgba.size()) + " bytes, the " + Size(width) + " x " +
-                      Size(height) + " RGBA8 image needs " + Size(want));
+    return {"the output holds " + Size(rgba.size()) + " bytes, the " + Size(width) + " x " + Size(height) +
+            " RGBA8 image needs " + Size(want)};
   }
   for (size_t i = 0; i < markers.size(); ++i) {
     const Marker& m = markers[i];
     if (!std::isfinite(m.position.x) || !std::isfinite(m.position.y) || !std::isfinite(m.position.z) ||
         !std::isfinite(m.radius) || m.radius < 0.0f) {
-      throw RenderError("render frame: marker " + Size(i) + " has a non-finite position or a bad radius");
+      return {"marker " + Size(i) + " has a non-finite position or a bad radius"};
     }
   }
+  return {};
+}
+
+void RenderMesh::Check() const {
+  if (const JobCheck c = Validate(); !c) throw RenderError("render mesh: " + c.why);
+}
+
+void RenderFrame::Check(uint32_t width, uint32_t height) const {
+  if (const JobCheck c = Validate(width, height); !c) throw RenderError("render frame: " + c.why);
 }
 
 // ------------------------------------------------------------------------------------------
@@ -586,7 +587,7 @@ void OffscreenRenderer::Write(DeviceArray& array, VkBufferUsageFlags usage, cons
 }
 
 void OffscreenRenderer::SetMesh(const RenderMesh& mesh) {
-  mesh.Validate();
+  mesh.Check();
   WaitForFrame(kWaitTimeoutNs);
   const size_t n = mesh.positions.size() / 3;
   vertex_count_ = static_cast<uint32_t>(n);
@@ -662,7 +663,7 @@ void OffscreenRenderer::WaitForFrame(uint64_t timeout_ns) {
 }
 
 void OffscreenRenderer::Render(const RenderFrame& frame) {
-  frame.Validate(width_, height_);
+  frame.Check(width_, height_);
   WaitForFrame(kWaitTimeoutNs);
   VkDevice dev = ctx_.device();
 

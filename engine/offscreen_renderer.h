@@ -17,6 +17,7 @@
 
 #include "engine/buffer.h"
 #include "engine/context.h"
+#include "core/job_check.h"
 
 namespace handrig::engine {
 
@@ -89,8 +90,9 @@ struct RenderMesh {
   std::span<const uint32_t> indices;      // three vertex indices per triangle
   glm::vec4 base_colour{0.8f, 0.8f, 0.8f, 1.0f};  // the colour when `colours` is empty
 
-  // Throws RenderError saying which array is malformed (sizes, an index out of range).
-  void Validate() const;
+  // Which array is malformed (sizes, an index out of range), if any; Check() throws it as a RenderError.
+  JobCheck Validate() const;
+  void Check() const;
 };
 
 // One frame: what to look through and what to draw on top; the image lands in `rgba`.
@@ -100,8 +102,9 @@ struct RenderFrame {
   std::span<const Marker> markers;        // drawn after the mesh, without depth test, in order
   std::span<uint8_t> rgba;                // out: width * height * 4 bytes, rows from the top, RGBA8
 
-  // Throws RenderError when rgba does not fit the renderer's image.
-  void Validate(uint32_t width, uint32_t height) const;
+  // Whether rgba fits the renderer's image and the markers are finite; Check() throws the reason as a RenderError.
+  JobCheck Validate(uint32_t width, uint32_t height) const;
+  void Check(uint32_t width, uint32_t height) const;
 };
 
 class OffscreenRenderer {

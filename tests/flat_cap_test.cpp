@@ -51,10 +51,11 @@ TEST(FlatCap, BadJobsAreRefused) {
   std::vector<FlatCap> caps;
   const float p[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
   const uint32_t bad[3] = {0, 1, 3};
-  EXPECT_FALSE((FlatCapJob{p, bad, 1.0, 12.0, {}, 6, 0.0, &caps}.Validate()));
+  EXPECT_EQ((FlatCapJob{p, bad, 1.0, 12.0, {}, 6, 0.0, &caps}.Validate().why), "indices: triangle 0 uses vertex 3 of 3");
   const uint32_t ok[3] = {0, 1, 2};
-  EXPECT_FALSE((FlatCapJob{p, ok, 1.0, 12.0, {}, 6, 0.0, nullptr}.Validate()));
-  EXPECT_FALSE((FlatCapJob{p, ok, 0.0, 12.0, {}, 6, 0.0, &caps}.Validate()));
+  EXPECT_EQ((FlatCapJob{p, ok, 1.0, 12.0, {}, 6, 0.0, nullptr}.Validate().why), "out: none");
+  EXPECT_EQ((FlatCapJob{p, ok, 0.0, 12.0, {}, 6, 0.0, &caps}.Validate().why), "tolerance: 0.000000, not > 0");
+  EXPECT_EQ((FlatCapJob{p, ok, 1.0, 45.0, {}, 6, 0.0, &caps}.Validate().why), "max_angle_deg: 45.000000, not in (0, 45)");
   FlatCapJob one{p, ok, 1.0, 12.0, {}, 6, 0.0, &caps};
   ASSERT_TRUE(one.Validate());
   one.Run(1);

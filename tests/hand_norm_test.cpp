@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 #include "compute/moments.h"
 #include "tests/test_meshes.h"
@@ -67,16 +68,20 @@ TEST(HandNormJob, CpuReferenceMatchesDirectComputation) {
 
 TEST(HandNormJob, InvalidJobsAreRejected) {
   HandNormJob job;
-  EXPECT_FALSE(job.Validate());
+  EXPECT_EQ(job.Validate().why, "positions: 0 floats, not one or more xyz triples");
   const auto pts = test::BlobPoints(100);
   std::vector<float> norms, env;
   std::vector<uint32_t> ev;
   job = MakeJob(pts, EnvelopeKey::X, norms, env, ev);
   job.bins = kMaxEnvelopeBins + 1;
-  EXPECT_FALSE(job.Validate());
+  EXPECT_EQ(job.Validate().why, "bins: 2049, not in 1..2048");
   job = MakeJob(pts, EnvelopeKey::X, norms, env, ev);
   job.key_max = job.key_min;
-  EXPECT_FALSE(job.Validate());
+  EXPECT_EQ(job.Validate().why.rfind("key range: ", 0), 0u) << job.Validate().why;
+  job = MakeJob(pts, EnvelopeKey::X, norms, env, ev);
+  job.envelope = job.envelope.first(job.bins - 1);
+  const std::string b = std::to_string(job.bins), b1 = std::to_string(job.bins - 1);
+  EXPECT_EQ(job.Validate().why, "envelope: " + b1 + " and " + b + " entries for " + b + " bins");
 }
 
 // GPU and CPU agree: norms to float rounding, envelopes bin by bin (a vertex right on a bin edge

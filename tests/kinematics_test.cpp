@@ -207,9 +207,11 @@ TEST(Kinematics, JobValidatesItsInputs) {
   ForwardKinematicsJob job;
   job.local_rotations = local;
   job.joints = out;
+  EXPECT_EQ(job.Validate().why, "no skeleton");
   EXPECT_THROW(job.Run(), std::invalid_argument);
   job.skeleton = &s;
   job.local_rotations = std::span<const glm::dquat>(local.data(), 24);
+  EXPECT_EQ(job.Validate().why, "24 local rotations, expected 25");
   EXPECT_THROW(job.Run(), std::invalid_argument);
   job.local_rotations = local;
   local[3] = glm::dquat(2, 0, 0, 0);

@@ -463,19 +463,22 @@ TEST_F(LandmarkStages, ChainedByHandTheStagesGiveTheFindersAnswer) {
   EXPECT_EQ(r.landmarks.measurements_mm, c.landmarks.measurements_mm);
 }
 
-TEST(LandmarkStageJobs, ValidateRejectsEmptyAndMismatchedInputs) {
+TEST(LandmarkStageJobs, ValidateNamesTheInputAtFault) {
   const std::vector<float> three(9, 1.0f), two_and_a_bit(7, 1.0f);
   StagePasses passes;
   AlignOutput align_out;
-  EXPECT_FALSE((AlignJob{{}, {}, FrameChoice::Auto, std::nullopt, &passes, &align_out}.Validate()));
-  EXPECT_FALSE((AlignJob{two_and_a_bit, {}, FrameChoice::Auto, std::nullopt, &passes, &align_out}.Validate()));
-  EXPECT_FALSE((AlignJob{three, {}, FrameChoice::Auto, std::nullopt, &passes, nullptr}.Validate()));
+  EXPECT_EQ((AlignJob{{}, {}, FrameChoice::Auto, std::nullopt, &passes, &align_out}.Validate().why),
+            "positions: 0 floats, not one or more xyz triples");
+  EXPECT_EQ((AlignJob{two_and_a_bit, {}, FrameChoice::Auto, std::nullopt, &passes, &align_out}.Validate().why),
+            "positions: 7 floats, not one or more xyz triples");
+  EXPECT_EQ((AlignJob{three, {}, FrameChoice::Auto, std::nullopt, &passes, nullptr}.Validate().why), "output: none");
   EXPECT_TRUE((AlignJob{three, {}, FrameChoice::Auto, std::nullopt, &passes, &align_out}.Validate()));
   const std::vector<uint32_t> half_triangle = {0, 1};
-  EXPECT_FALSE((AlignJob{three, half_triangle, FrameChoice::Auto, std::nullopt, &passes, &align_out}.Validate()));
+  EXPECT_EQ((AlignJob{three, half_triangle, FrameChoice::Auto, std::nullopt, &passes, &align_out}.Validate().why),
+            "indices: 2, not whole triangles");
 
   WristOutput wrist_out;
-  EXPECT_FALSE((WristJob{three, glm::dmat4(1.0), FrameChoice::Auto, nullptr, &passes, &wrist_out}.Validate()));
+  EXPECT_EQ((WristJob{three, glm::dmat4(1.0), FrameChoice::Auto, nullptr, &passes, &wrist_out}.Validate().why), "strategy: none");
   EXPECT_TRUE((WristJob{three, glm::dmat4(1.0), FrameChoice::Auto, &kDefault, &passes, &wrist_out}.Validate()));
 
   HandBoundaryOutput boundary;
@@ -485,7 +488,7 @@ TEST(LandmarkStageJobs, ValidateRejectsEmptyAndMismatchedInputs) {
   hb.output = &boundary;
   EXPECT_TRUE(hb.Validate());
   hb.mean_edge = 0;
-  EXPECT_FALSE(hb.Validate());
+  EXPECT_EQ(hb.Validate().why, "mean_edge: 0.000000, not > 0");
 
   std::vector<float> envelope(8, 1.0f);
   const std::vector<uint32_t> envelope_vertex(7, 0);
@@ -493,13 +496,13 @@ TEST(LandmarkStageJobs, ValidateRejectsEmptyAndMismatchedInputs) {
   TipsAndWebsJob tw{three, {}, {}, envelope, envelope_vertex};
   tw.strategy = &kDefault;
   tw.output = &tips;
-  EXPECT_FALSE(tw.Validate());  // envelope and its vertices differ in length
+  EXPECT_EQ(tw.Validate().why, "envelope_vertex: 7 for 8 bins");  // envelope and its vertices differ in length
   const std::vector<uint32_t> envelope_vertex8(8, 0);
   tw.envelope_vertex = envelope_vertex8;
   EXPECT_TRUE(tw.Validate());
   const std::vector<float> norms(2, 0.0f);
   tw.norms = norms;
-  EXPECT_FALSE(tw.Validate());  // norms for another mesh
+  EXPECT_EQ(tw.Validate().why, "norms: 2 for 3 vertices");  // norms for another mesh
 
   FingerLinesOutput lines;
   FingerLinesJob fl{three};
@@ -507,14 +510,14 @@ TEST(LandmarkStageJobs, ValidateRejectsEmptyAndMismatchedInputs) {
   fl.output = &lines;
   EXPECT_TRUE(fl.Validate());
   fl.tips[2] = 3;  // beyond the 3 vertices
-  EXPECT_FALSE(fl.Validate());
+  EXPECT_EQ(fl.Validate().why, "tips: finger 2's is vertex 3 of 3");
 
   FingerProfilesOutput profiles;
   FingerProfilesJob fp{two_and_a_bit, three};
   fp.strategy = &kDefault;
   fp.passes = &passes;
   fp.output = &profiles;
-  EXPECT_FALSE(fp.Validate());  // positions and paper-frame positions differ
+  EXPECT_EQ(fp.Validate().why, "positions: 7 floats, framed 9");  // positions and paper-frame positions differ
   fp.positions = three;
   EXPECT_TRUE(fp.Validate());
 
@@ -525,7 +528,7 @@ TEST(LandmarkStageJobs, ValidateRejectsEmptyAndMismatchedInputs) {
   jj.axial = &axial;
   jj.strategy = &kDefault;
   jj.output = &joints;
-  EXPECT_FALSE(jj.Validate());  // profiles without bins
+  EXPECT_EQ(jj.Validate().why, "fingers: finger 0's profile has 0 bins, not >= 3");  // profiles without bins
   for (FingerProfile& f : fingers) {
     f.bins = 64;
     f.t_max = f.t_min = f.w_max = f.w_min = std::vector<float>(64, 0.0f);
@@ -533,10 +536,11 @@ TEST(LandmarkStageJobs, ValidateRejectsEmptyAndMismatchedInputs) {
   }
   EXPECT_TRUE(jj.Validate());
   fingers[4].count.pop_back();
-  EXPECT_FALSE(jj.Validate());
+  EXPECT_EQ(jj.Validate().why, "fingers: finger 4's profile arrays are not one per bin (64)");
 
-  EXPECT_FALSE((PlausibilityJob{}.Validate()));
-  EXPECT_FALSE((OutputJob{}.Validate()));
+  EXPECT_EQ((PlausibilityJob{}.Validate().why), "joints: none");
+  EXPECT_EQ((PalmSideJob{}.Validate().why), "framed: 0 floats, not one or more xyz triples");
+  EXPECT_EQ((OutputJob{}.Validate().why), "framed: 0 floats, not one or more xyz triples");
 }
 
 

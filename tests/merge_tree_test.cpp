@@ -187,10 +187,10 @@ TEST(MergeTree, InvalidInputIsRejected) {
   std::vector<float> values = {1, 2, 3};
   std::vector<uint32_t> indices = {0, 1, 5};
   MergeTree tree;
-  EXPECT_FALSE((MergeTreeJob{values, indices, 0, {}, &tree}.Validate()));
+  EXPECT_EQ((MergeTreeJob{values, indices, 0, {}, &tree}.Validate().why), "indices: triangle 0 uses vertex 5 of 3");
   indices = {0, 1, 2};
   EXPECT_TRUE((MergeTreeJob{values, indices, 0, {}, &tree}.Validate()));
-  EXPECT_FALSE((MergeTreeJob{values, indices, 0, {}, nullptr}.Validate()));
+  EXPECT_EQ((MergeTreeJob{values, indices, 0, {}, nullptr}.Validate().why), "result: none");
 }
 
 }  // namespace

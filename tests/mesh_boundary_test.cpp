@@ -29,6 +29,9 @@ TEST(MeshBoundary, AGridsBorderIsItsBoundary) {
   std::vector<uint8_t> boundary;
   MeshBoundaryJob job{positions, indices, &boundary};
   ASSERT_TRUE(job.Validate());
+  EXPECT_EQ((MeshBoundaryJob{positions, indices, nullptr}.Validate().why), "boundary: none");
+  EXPECT_EQ((MeshBoundaryJob{std::span<const float>(positions).first(4), indices, &boundary}.Validate().why),
+            "positions: 4 floats, not xyz triples");
   job.Run(3);
   ASSERT_EQ(boundary.size(), size_t{w} * h);
   for (int y = 0; y < h; ++y) {

@@ -110,11 +110,11 @@ TEST_F(SkinPassTest, BadInputThrows) {
   std::vector<float> p = {0, 0, 0}, w = {1, 0, 0, 0};
   std::vector<uint16_t> j = {3, 0, 0, 0};
   SkinMesh mesh{p, {}, j, w, 2};  // joint 3 of 2
-  EXPECT_NE(mesh.Problem().find("joint 3"), std::string::npos);
+  EXPECT_NE(mesh.Validate().why.find("joint 3"), std::string::npos);
   std::vector<float> heavy = {2.0f, 0, 0, 0}, negative = {1.0f, -0.1f, 0, 0};
   const std::vector<uint16_t> j0 = {0, 1, 0, 0};
-  EXPECT_NE((SkinMesh{p, {}, j0, heavy, 2}).Problem().find("outside [0, 2)"), std::string::npos);
-  EXPECT_NE((SkinMesh{p, {}, j0, negative, 2}).Problem().find("vertex 0 has weight -0.1"), std::string::npos);
+  EXPECT_NE((SkinMesh{p, {}, j0, heavy, 2}).Validate().why.find("outside [0, 2)"), std::string::npos);
+  EXPECT_NE((SkinMesh{p, {}, j0, negative, 2}).Validate().why.find("vertex 0 has weight -0.1"), std::string::npos);
   EXPECT_THROW(SkinPass(ctx(), SkinMethod::Linear, SkinMesh{p, {}, j0, heavy, 2}), std::invalid_argument);
   EXPECT_THROW(SkinPass(ctx(), SkinMethod::Linear, mesh), std::invalid_argument);
   mesh.joint_count = 4;
@@ -256,7 +256,7 @@ TEST(DualQuatSkinning, RigidInfluenceEqualsTheMatrix) {
   EXPECT_NEAR(glm::length(glm::vec3(on[3], on[4], on[5])), 1.0f, 1e-6f);
   // A joint without a transform is refused.
   j[0] = 2;
-  EXPECT_FALSE(job.Validate());
+  EXPECT_EQ(job.Validate().why, "joints: vertex 0 uses joint 2 of 2");
   EXPECT_THROW(job.Run(1), RigError);
 }
 

@@ -146,9 +146,19 @@ TEST(ProfileJob, SpillMakesTheSilhouetteContinuousAcrossBinEdges) {
   // Half a bin past a neighbour's edge: moved in by spill x 0.5 / (1 - 0.5) bin lengths.
   EXPECT_NEAR(run(1.5f, 2.0f)[2], 3.0f - 2.0f * 1.0f, 1e-5f);
   // Counts stay with each member's own bin.
+  // A negative spill is refused, and Validate says so.
+  std::vector<float> pts = {0, 0.5f, 0.5f};
+  ProfileBuffers out;
+  out.Resize(1, 4);
   ProfileJob bad;
+  bad.positions = pts;
+  bad.axes = std::span<const ProfileAxis>(&axis, 1);
+  bad.bins = 4;
+  out.Attach(bad);
+  ASSERT_TRUE(bad.Validate()) << bad.Validate().why;
   bad.spill = -1.0f;
-  EXPECT_FALSE(bad.Validate());
+  EXPECT_EQ(bad.Validate().why, "spill: -1.000000, not finite and >= 0");
+  EXPECT_EQ(ProfileJob{}.Validate().why, "positions: 0 floats, not one or more xyz triples");
 }
 
 }  // namespace

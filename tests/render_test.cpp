@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "engine/offscreen_renderer.h"
@@ -383,6 +384,23 @@ TEST_F(RenderTest, MarkersAloneOnAnEmptyMesh) {
   EXPECT_GE(p[0], 250);
   EXPECT_LE(p[1], 5);
   EXPECT_TRUE(img.IsBackground(32, 5));
+}
+
+// Validate() names what is wrong without a device; SetMesh and Render throw it.
+TEST(RenderInput, ValidateNamesTheMalformedArray) {
+  TestMesh m;
+  AddSquare(m, 0, 0, 1, 1, 0, {1, 2, 3, 255});
+  EXPECT_TRUE(m.View().Validate()) << m.View().Validate().why;
+  m.colours.pop_back();
+  EXPECT_EQ(m.View().Validate().why, "15 colour bytes for 4 vertices (RGBA8: 4 per vertex)");
+  m.colours.push_back(255);
+  m.positions[4] = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_EQ(m.View().Validate().why, "vertex 1 has a non-finite coordinate");
+  std::vector<uint8_t> small(32 * 31 * 4);
+  RenderFrame f;
+  f.rgba = small;
+  EXPECT_EQ(f.Validate(32, 32).why, "the output holds 3968 bytes, the 32 x 32 RGBA8 image needs 4096");
+  EXPECT_TRUE(f.Validate(32, 31));
 }
 
 TEST_F(RenderTest, BadInputIsRejectedWithAMessage) {

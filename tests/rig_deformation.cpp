@@ -1,5 +1,6 @@
 #include "tests/rig_deformation.h"
 
+#include <string>
 #include <vector>
 
 #include "compute/rig/rig_error.h"
@@ -7,23 +8,31 @@
 
 namespace handrig {
 
-bool DeformationJob::Validate() const {
+JobCheck DeformationJob::Validate() const {
   const size_t n = rest.size() / 3;
-  if (rest.size() % 3 != 0 || posed.size() != rest.size() || indices.size() % 3 != 0 || joints.size() != 4 * n ||
-      weights.size() != 4 * n) {
-    return false;
+  if (rest.size() % 3 != 0) return {"rest: " + std::to_string(rest.size()) + " floats, not xyz triples"};
+  if (posed.size() != rest.size()) {
+    return {"posed: " + std::to_string(posed.size()) + " floats, rest " + std::to_string(rest.size())};
   }
-  for (uint32_t i : indices) {
-    if (i >= n) return false;
+  if (indices.size() % 3 != 0) return {"indices: " + std::to_string(indices.size()) + ", not whole triangles"};
+  if (joints.size() != 4 * n || weights.size() != 4 * n) return {"joints, weights: not 4 per vertex"};
+  for (size_t k = 0; k < indices.size(); ++k) {
+    if (indices[k] >= n) {
+      return {"indices: triangle " + std::to_string(k / 3) + " uses vertex " + std::to_string(indices[k]) + " of " +
+              std::to_string(n)};
+    }
   }
-  for (uint16_t j : joints) {
-    if (j >= joint_matrices.size()) return false;
+  for (size_t k = 0; k < joints.size(); ++k) {
+    if (joints[k] >= joint_matrices.size()) {
+      return {"joints: vertex " + std::to_string(k / 4) + " uses joint " + std::to_string(joints[k]) + " of " +
+              std::to_string(joint_matrices.size())};
+    }
   }
-  return true;
+  return {};
 }
 
 DeformationStats DeformationJob::Run(unsigned threads) const {
-  if (!Validate()) throw RigError("deformation: inconsistent arrays");
+  if (const JobCheck c = Validate(); !c) throw RigError("deformation: " + c.why);
   threads = ResolveThreads(threads);
   std::vector<bool> moving(joint_matrices.size());
   for (size_t j = 0; j < joint_matrices.size(); ++j) moving[j] = joint_matrices[j] != glm::mat4(1.0f);

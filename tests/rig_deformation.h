@@ -8,6 +8,8 @@
 
 #include <glm/glm.hpp>
 
+#include "core/job_check.h"
+
 namespace handrig {
 
 struct DeformationStats {
@@ -28,7 +30,7 @@ struct DeformationJob {
   std::span<const glm::mat4> joint_matrices; // the pose's skinning matrices; identity = the joint does not move
   float collapse_ratio = 0.1f;               // "collapsed": posed area below this fraction of the rest area
 
-  bool Validate() const;
+  JobCheck Validate() const;
   // Rigid expectation of a triangle: its rest normal turned by the rotation of the joint with the
   // largest summed weight over its corners; "inverted": the posed normal points against it.
   DeformationStats Run(unsigned threads = 0) const;

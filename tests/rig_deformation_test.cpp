@@ -71,8 +71,16 @@ TEST(SkinningJob, RigidAndBlendedTransforms) {
 TEST(SkinningJob, InvalidJobsThrow) {
   Cloud c;
   std::vector<glm::mat4> m(6, glm::mat4(1.0f));  // joint 6 has no matrix
-  EXPECT_FALSE(Job(c, m).Validate());
-  EXPECT_THROW(Job(c, m).Run(1), RigError);
+  const std::string why = Job(c, m).Validate().why;
+  EXPECT_NE(why.find("uses joint 6 of 6"), std::string::npos) << why;
+  try {
+    Job(c, m).Run(1);
+    FAIL() << "a joint without a matrix was accepted";
+  } catch (const RigError& e) {
+    EXPECT_EQ(std::string(e.what()), "skinning: " + why);
+  }
+  c.out_p.pop_back();
+  EXPECT_EQ(Job(c, m).Validate().why.rfind("out_positions: ", 0), 0u) << Job(c, m).Validate().why;
 }
 
 // ---------------------------------------------------------------------------------------------

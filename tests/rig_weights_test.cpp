@@ -392,27 +392,27 @@ TEST_F(SkinWeightsPassTest, GpuMatchesAtTheShortestAndALongReach) {
 
 TEST(SkinWeights, InvalidJobsAreRejectedWithTheReason) {
   Rigged r = Rig(test::CachedHand(20'000));
-  EXPECT_TRUE(r.job.Validate()) << r.job.Problem();
+  EXPECT_TRUE(r.job.Validate()) << r.job.Validate().why;
   SkinWeightsJob bad = r.job;
   bad.weights = bad.weights.subspan(4);
-  EXPECT_NE(bad.Problem().find("4 entries per vertex"), std::string::npos);
+  EXPECT_NE(bad.Validate().why.find("4 entries per vertex"), std::string::npos);
   bad = r.job;
   bad.graph_offsets = bad.graph_offsets.subspan(1);
-  EXPECT_NE(bad.Problem().find("vertex graph"), std::string::npos);
+  EXPECT_NE(bad.Validate().why.find("vertex graph"), std::string::npos);
   bad = r.job;
   bad.reach = 70000;
-  EXPECT_NE(bad.Problem().find("reach"), std::string::npos);
+  EXPECT_NE(bad.Validate().why.find("reach"), std::string::npos);
   std::vector<SkinBone> bones = r.bones;
   bones[3].blend_width = 0.0f;
   bad = r.job;
   bad.bones = bones;
-  EXPECT_NE(bad.Problem().find("bone 3"), std::string::npos);
+  EXPECT_NE(bad.Validate().why.find("bone 3"), std::string::npos);
   EXPECT_THROW(bad.Run(1), RigError);
   std::vector<uint32_t> edges = r.graph.neighbours;
   edges[0] = static_cast<uint32_t>(r.n());
   bad = r.job;
   bad.graph_edges = edges;
-  EXPECT_NE(bad.Problem().find("leads to vertex"), std::string::npos);
+  EXPECT_NE(bad.Validate().why.find("leads to vertex"), std::string::npos);
 }
 
 TEST(SkinBones, TwentyBonesWithRadiiFromTheMesh) {

@@ -12,8 +12,12 @@
 
 namespace handrig::stages {
 
-bool AlignJob::Validate() const {
-  return positions.size() % 3 == 0 && !positions.empty() && indices.size() % 3 == 0 && passes && output;
+JobCheck AlignJob::Validate() const {
+  if (JobCheck c = CheckPositions("positions", positions); !c) return c;
+  if (indices.size() % 3 != 0) return {"indices: " + std::to_string(indices.size()) + ", not whole triangles"};
+  if (!passes) return {"passes: none"};
+  if (!output) return {"output: none"};
+  return {};
 }
 
 void AlignJob::Run() const {

@@ -12,6 +12,7 @@
 
 #include "compute/landmark_finder.h"
 #include "compute/landmark_stages/stage_common.h"
+#include "core/job_check.h"
 
 namespace handrig::stages {
 
@@ -33,7 +34,7 @@ struct AlignJob {
   AlignOutput* output = nullptr;          // out
   std::vector<std::string>* notes = nullptr;  // out, optional: decisions worth telling the user
 
-  bool Validate() const;
+  JobCheck Validate() const;
   // Throws HandError when the units cannot be told or the mesh has no extent.
   void Run() const;
 };

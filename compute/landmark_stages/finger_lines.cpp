@@ -47,13 +47,13 @@ dvec3 DistalAxis(std::span<const float> framed, const std::array<dvec3, 5>& tips
   return axis;
 }
 
-bool FingerLinesJob::Validate() const {
+JobCheck FingerLinesJob::Validate() const {
   const size_t n = framed.size() / 3;
-  if (framed.size() % 3 != 0 || n == 0 || !strategy || !output) return false;
-  for (int f = 0; f < 5; ++f) {
-    if (tips[f] >= n || roots[f][0] >= n || roots[f][1] >= n) return false;
-  }
-  return true;
+  if (JobCheck c = CheckPositions("framed", framed); !c) return c;
+  if (!strategy) return {"strategy: none"};
+  if (!output) return {"output: none"};
+  if (JobCheck c = CheckFingerVertices("tips", tips, n); !c) return c;
+  return CheckFingerVertices("roots", roots, n);
 }
 
 void FingerLinesJob::Run() const {

@@ -10,6 +10,7 @@
 
 #include "compute/landmark_stages/stage_common.h"
 #include "compute/landmark_stages/strategy.h"
+#include "core/job_check.h"
 
 namespace handrig::stages {
 
@@ -28,7 +29,7 @@ struct FingerLinesJob {
   const std::array<std::vector<uint32_t>, 5>* free_parts = nullptr;  // optional (TipsAndWebsJob): the distal axes of fingers that touch
   const std::array<dvec3, 5>* tip_points = nullptr;        // optional (TipsAndWebsJob): the tips as points, else the tip vertices'
 
-  bool Validate() const;
+  JobCheck Validate() const;
   void Run() const;
 };
 

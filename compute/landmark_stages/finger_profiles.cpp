@@ -7,16 +7,18 @@
 
 namespace handrig::stages {
 
-bool FingerProfilesJob::Validate() const {
+JobCheck FingerProfilesJob::Validate() const {
   const size_t n = framed.size() / 3;
-  if (positions.size() != framed.size() || framed.size() % 3 != 0 || n == 0 || !(mean_edge > 0) || !strategy || !passes ||
-      !output) {
-    return false;
+  if (JobCheck c = CheckPositions("framed", framed); !c) return c;
+  if (positions.size() != framed.size()) {
+    return {"positions: " + std::to_string(positions.size()) + " floats, framed " + std::to_string(framed.size())};
   }
-  for (int f = 0; f < 5; ++f) {
-    if (tips[f] >= n || roots[f][0] >= n || roots[f][1] >= n) return false;
-  }
-  return true;
+  if (!(mean_edge > 0)) return {"mean_edge: " + std::to_string(mean_edge) + ", not > 0"};
+  if (!strategy) return {"strategy: none"};
+  if (!passes) return {"passes: none"};
+  if (!output) return {"output: none"};
+  if (JobCheck c = CheckFingerVertices("tips", tips, n); !c) return c;
+  return CheckFingerVertices("roots", roots, n);
 }
 
 void FingerProfilesJob::Run() const {

@@ -10,6 +10,7 @@
 #include "compute/landmark_finder.h"
 #include "compute/landmark_stages/stage_common.h"
 #include "compute/landmark_stages/strategy.h"
+#include "core/job_check.h"
 
 namespace handrig::stages {
 
@@ -31,7 +32,7 @@ struct FingerProfilesJob {
   FingerProfilesOutput* output = nullptr;          // out
   const std::array<dvec3, 5>* tip_points = nullptr;  // optional: the tips as points (TipsAndWebsJob), else the tip vertices'
 
-  bool Validate() const;
+  JobCheck Validate() const;
   // Throws HandError when a finger is implausibly short (< 5 mm).
   void Run() const;
 };

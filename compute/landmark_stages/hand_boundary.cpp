@@ -4,8 +4,13 @@
 
 namespace handrig::stages {
 
-bool HandBoundaryJob::Validate() const {
-  return positions.size() % 3 == 0 && !positions.empty() && mean_edge > 0 && strategy && passes && output;
+JobCheck HandBoundaryJob::Validate() const {
+  if (JobCheck c = CheckPositions("positions", positions); !c) return c;
+  if (!(mean_edge > 0)) return {"mean_edge: " + std::to_string(mean_edge) + ", not > 0"};
+  if (!strategy) return {"strategy: none"};
+  if (!passes) return {"passes: none"};
+  if (!output) return {"output: none"};
+  return {};
 }
 
 void HandBoundaryJob::Run() const {

@@ -9,6 +9,7 @@
 #include "core/huge_pages.h"
 #include "compute/landmark_stages/stage_common.h"
 #include "compute/landmark_stages/strategy.h"
+#include "core/job_check.h"
 
 namespace handrig::stages {
 
@@ -33,7 +34,7 @@ struct HandBoundaryJob {
   const StagePasses* passes = nullptr;  // Hand-norm pass
   HandBoundaryOutput* output = nullptr;  // out
 
-  bool Validate() const;
+  JobCheck Validate() const;
   void Run() const;
 };
 

@@ -21,18 +21,26 @@ constexpr double kWholeSectionMm = 10.0;  // distance from a scan's end to its f
 constexpr double kRatioMcpSpread = 0.17;  // sd of the MCP from the phalanx ratio alone, in proximal phalanx lengths
 }  // namespace
 
-bool JointsJob::Validate() const {
+JobCheck JointsJob::Validate() const {
   const size_t n = framed.size() / 3;
-  if (framed.size() % 3 != 0 || n == 0 || indices.size() % 3 != 0 || !fingers || !axial || !strategy || !output) return false;
+  if (JobCheck c = CheckPositions("framed", framed); !c) return c;
+  if (indices.size() % 3 != 0) return {"indices: " + std::to_string(indices.size()) + ", not whole triangles"};
+  if (!fingers) return {"fingers: none"};
+  if (!axial) return {"axial: none"};
+  if (!strategy) return {"strategy: none"};
+  if (!output) return {"output: none"};
+  if (JobCheck c = CheckFingerVertices("tips", tips, n); !c) return c;
   for (int f = 0; f < 5; ++f) {
     const FingerProfile& fp = (*fingers)[f];
-    if (tips[f] >= n || fp.bins < 3 || fp.t_max.size() != fp.bins || fp.t_min.size() != fp.bins || fp.w_max.size() != fp.bins ||
-        fp.w_min.size() != fp.bins || fp.count.size() != fp.bins) {
-      return false;
+    if (fp.bins < 3) {
+      return {"fingers: finger " + std::to_string(f) + "'s profile has " + std::to_string(fp.bins) + " bins, not >= 3"};
     }
-    if (webs && ((*webs)[f][0] >= n || (*webs)[f][1] >= n)) return false;
+    if (fp.t_max.size() != fp.bins || fp.t_min.size() != fp.bins || fp.w_max.size() != fp.bins || fp.w_min.size() != fp.bins ||
+        fp.count.size() != fp.bins) {
+      return {"fingers: finger " + std::to_string(f) + "'s profile arrays are not one per bin (" + std::to_string(fp.bins) + ")"};
+    }
   }
-  return true;
+  return webs ? CheckFingerVertices("webs", *webs, n) : JobCheck{};
 }
 
 // Where the line through q along y meets triangle p0 p1 p2: barycentric in the xz plane, with

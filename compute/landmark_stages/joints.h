@@ -13,6 +13,7 @@
 #include "compute/landmark_finder.h"
 #include "compute/landmark_stages/stage_common.h"
 #include "compute/landmark_stages/strategy.h"
+#include "core/job_check.h"
 
 namespace handrig::stages {
 
@@ -42,7 +43,7 @@ struct JointsJob {
   const std::array<std::vector<uint32_t>, 5>* free_parts = nullptr;  // optional (TipsAndWebsJob): a finger with a free part touches
                                                                       // a neighbour, so its webs are only where the contact ends
 
-  bool Validate() const;
+  JobCheck Validate() const;
   void Run() const;
 };
 

@@ -9,13 +9,14 @@
 
 namespace handrig::stages {
 
-bool OutputJob::Validate() const {
+JobCheck OutputJob::Validate() const {
   const size_t n = framed.size() / 3;
-  if (framed.size() % 3 != 0 || n == 0 || !joints || !fingers || !landmarks || !uncertainty_mm) return false;
-  for (int f = 0; f < 5; ++f) {
-    if (roots[f][0] >= n || roots[f][1] >= n) return false;
-  }
-  return true;
+  if (JobCheck c = CheckPositions("framed", framed); !c) return c;
+  if (!joints) return {"joints: none"};
+  if (!fingers) return {"fingers: none"};
+  if (!landmarks) return {"landmarks: none"};
+  if (!uncertainty_mm) return {"uncertainty_mm: none"};
+  return CheckFingerVertices("roots", roots, n);
 }
 
 void OutputJob::Run() const {

@@ -8,6 +8,7 @@
 
 #include "compute/landmark_finder.h"
 #include "compute/landmark_stages/stage_common.h"
+#include "core/job_check.h"
 
 namespace handrig::stages {
 
@@ -25,7 +26,7 @@ struct OutputJob {
   HandLandmarks* landmarks = nullptr;                           // out
   std::array<double, kJointCount>* uncertainty_mm = nullptr;    // out: one standard deviation per joint
 
-  bool Validate() const;
+  JobCheck Validate() const;
   void Run() const;
 };
 

@@ -9,13 +9,22 @@
 
 namespace handrig::stages {
 
-bool PalmSideJob::Validate() const {
+JobCheck PalmSideJob::Validate() const {
   const size_t n = framed.size() / 3;
-  if (framed.size() % 3 != 0 || n == 0 || !to_frame || !centroid || !origin || !bases || !boundary || !right) return false;
-  for (int f = 0; f < 5; ++f) {
-    if (tips[f] >= n || roots[f][0] >= n || roots[f][1] >= n) return false;
+  if (JobCheck c = CheckPositions("framed", framed); !c) return c;
+  if (!to_frame) return {"to_frame: none"};
+  if (!centroid) return {"centroid: none"};
+  if (!origin) return {"origin: none"};
+  if (!bases) return {"bases: none"};
+  if (!boundary) return {"boundary: none"};
+  if (!right) return {"right: none"};
+  if (JobCheck c = CheckFingerVertices("tips", tips, n); !c) return c;
+  if (JobCheck c = CheckFingerVertices("roots", roots, n); !c) return c;
+  if (boundary->envelope.size() != boundary->envelope_vertex.size()) {
+    return {"boundary: " + std::to_string(boundary->envelope.size()) + " envelope bins and " +
+            std::to_string(boundary->envelope_vertex.size()) + " envelope vertices"};
   }
-  return boundary->envelope.size() == boundary->envelope_vertex.size();
+  return {};
 }
 
 void PalmSideJob::Run() const {

@@ -12,6 +12,7 @@
 #include "compute/landmark_finder.h"
 #include "compute/landmark_stages/hand_boundary.h"
 #include "compute/landmark_stages/stage_common.h"
+#include "core/job_check.h"
 
 namespace handrig::stages {
 
@@ -31,7 +32,7 @@ struct PalmSideJob {
   unsigned threads = 0;                            // CPU threads (0: all)
   std::array<dvec3, 5>* tip_points = nullptr;      // in/out, optional: the tips as points (turned with the frame)
 
-  bool Validate() const;
+  JobCheck Validate() const;
   void Run() const;
 };
 

@@ -9,7 +9,12 @@ namespace {
 constexpr double kMinBoneMm = 1.0;  // the rig's shortest bone (compute/rig/skeleton.cpp)
 }  // namespace
 
-bool PlausibilityJob::Validate() const { return joints && fingers && strategy; }
+JobCheck PlausibilityJob::Validate() const {
+  if (!joints) return {"joints: none"};
+  if (!fingers) return {"fingers: none"};
+  if (!strategy) return {"strategy: none"};
+  return {};
+}
 
 void PlausibilityJob::Run() const {
   const auto& J = *joints;

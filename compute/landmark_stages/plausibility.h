@@ -10,6 +10,7 @@
 #include "compute/landmark_finder.h"
 #include "compute/landmark_stages/stage_common.h"
 #include "compute/landmark_stages/strategy.h"
+#include "core/job_check.h"
 
 namespace handrig::stages {
 
@@ -21,7 +22,7 @@ struct PlausibilityJob {
   const LandmarkStrategy* strategy = nullptr;                   // refuse, or note
   std::vector<std::string>* notes = nullptr;                    // out, optional: the paper mode's failed steps
 
-  bool Validate() const;
+  JobCheck Validate() const;
   // Throws HandError naming what was measured when the landmarks are anatomically impossible.
   void Run() const;
 };

@@ -3,6 +3,7 @@
 // (or triangle) so that no result depends on the vertex order of the file.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <span>
 #include <string>
@@ -15,6 +16,7 @@
 #include "compute/hand_norm.h"
 #include "compute/moments.h"
 #include "compute/profile.h"
+#include "core/job_check.h"
 
 namespace handrig::stages {
 
@@ -36,6 +38,34 @@ struct StagePasses {
   void RunHandNorm(HandNormJob& job) const;
   void AddDevice(const std::string& name, double ms) const;
 };
+
+// For the stages' Validate(): the first finger (thumb = 0) whose vertex in `what` is none of a
+// mesh of n vertices, as the reason; else valid.
+inline JobCheck CheckFingerVertices(const char* what, const std::array<uint32_t, 5>& v, size_t n) {
+  for (int f = 0; f < 5; ++f) {
+    if (v[f] >= n) {
+      return {std::string(what) + ": finger " + std::to_string(f) + "'s is vertex " + std::to_string(v[f]) + " of " +
+              std::to_string(n)};
+    }
+  }
+  return {};
+}
+inline JobCheck CheckFingerVertices(const char* what, const std::array<std::array<uint32_t, 2>, 5>& v, size_t n) {
+  for (int f = 0; f < 5; ++f) {
+    for (int s = 0; s < 2; ++s) {
+      if (v[f][s] >= n) {
+        return {std::string(what) + ": finger " + std::to_string(f) + "'s " + (s == 0 ? "radial" : "ulnar") + " one is vertex " +
+                std::to_string(v[f][s]) + " of " + std::to_string(n)};
+      }
+    }
+  }
+  return {};
+}
+// "<what>: N floats, not one or more xyz triples" when `p` is not that; else valid.
+inline JobCheck CheckPositions(const char* what, std::span<const float> p) {
+  if (p.size() % 3 == 0 && !p.empty()) return {};
+  return {std::string(what) + ": " + std::to_string(p.size()) + " floats, not one or more xyz triples"};
+}
 
 inline glm::mat4 ToFloat(const glm::dmat4& m) { return glm::mat4(m); }
 inline dvec3 Vertex(std::span<const float> p, uint32_t i) { return {p[3 * i], p[3 * i + 1], p[3 * i + 2]}; }

@@ -35,11 +35,26 @@ double DistalRadius(std::span<const float> framed, const std::array<dvec3, 5>& t
 
 }  // namespace
 
-bool TipsAndWebsJob::Validate() const {
+JobCheck TipsAndWebsJob::Validate() const {
   const size_t n = framed.size() / 3;
-  return framed.size() % 3 == 0 && n > 0 && indices.size() % 3 == 0 && (norms.empty() || norms.size() == n) &&
-         (!strategy || !strategy->surface_extrema || indices.empty() || norms.size() == n) && !envelope.empty() &&
-         envelope_vertex.size() == envelope.size() && key_max > key_min && strategy && output;
+  if (JobCheck c = CheckPositions("framed", framed); !c) return c;
+  if (indices.size() % 3 != 0) return {"indices: " + std::to_string(indices.size()) + ", not whole triangles"};
+  if (!norms.empty() && norms.size() != n) {
+    return {"norms: " + std::to_string(norms.size()) + " for " + std::to_string(n) + " vertices"};
+  }
+  if (!strategy) return {"strategy: none"};
+  if (strategy->surface_extrema && !indices.empty() && norms.size() != n) {
+    return {"norms: none, and the surface extrema need them"};
+  }
+  if (envelope.empty()) return {"envelope: empty"};
+  if (envelope_vertex.size() != envelope.size()) {
+    return {"envelope_vertex: " + std::to_string(envelope_vertex.size()) + " for " + std::to_string(envelope.size()) + " bins"};
+  }
+  if (!(key_max > key_min)) {
+    return {"key range: [" + std::to_string(key_min) + ", " + std::to_string(key_max) + "] is not increasing"};
+  }
+  if (!output) return {"output: none"};
+  return {};
 }
 
 void TipsAndWebsJob::Run() const {

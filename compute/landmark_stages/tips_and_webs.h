@@ -11,6 +11,7 @@
 
 #include "compute/landmark_stages/stage_common.h"
 #include "compute/landmark_stages/strategy.h"
+#include "core/job_check.h"
 
 namespace handrig::stages {
 
@@ -36,7 +37,7 @@ struct TipsAndWebsJob {
   TipsAndWebsOutput* output = nullptr;      // out
   std::vector<std::string>* notes = nullptr;  // out, optional: fallbacks and small margins
 
-  bool Validate() const;
+  JobCheck Validate() const;
   // Throws HandError when the boundary or surface does not show five fingers.
   void Run() const;
 };

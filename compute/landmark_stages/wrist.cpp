@@ -86,8 +86,12 @@ WristFit FindWrist(std::span<const float> positions, const StagePasses& passes, 
   return fit;
 }
 
-bool WristJob::Validate() const {
-  return positions.size() % 3 == 0 && !positions.empty() && strategy && passes && output;
+JobCheck WristJob::Validate() const {
+  if (JobCheck c = CheckPositions("positions", positions); !c) return c;
+  if (!strategy) return {"strategy: none"};
+  if (!passes) return {"passes: none"};
+  if (!output) return {"output: none"};
+  return {};
 }
 
 void WristJob::Run() const {

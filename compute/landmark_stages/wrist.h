@@ -7,6 +7,7 @@
 #include "compute/landmark_finder.h"
 #include "compute/landmark_stages/stage_common.h"
 #include "compute/landmark_stages/strategy.h"
+#include "core/job_check.h"
 
 namespace handrig::stages {
 
@@ -42,7 +43,7 @@ struct WristJob {
   const StagePasses* passes = nullptr;    // moments and profile passes
   WristOutput* output = nullptr;          // out
 
-  bool Validate() const;
+  JobCheck Validate() const;
   // Throws HandError when too few vertices remain once the forearm is set aside.
   void Run() const;
 };

@@ -29,12 +29,12 @@ void DualQuatsFromMatrices(std::span<const glm::mat4> matrices, std::span<DualQu
   }
 }
 
-bool DualQuatSkinningJob::Validate() const {
-  return Valid(joint_dual_quats.size());
+JobCheck DualQuatSkinningJob::Validate() const {
+  return Check(joint_dual_quats.size());
 }
 
 void DualQuatSkinningJob::Run(unsigned threads) const {
-  if (!Validate()) throw RigError("dual-quaternion skinning: inconsistent arrays or a joint index without a transform");
+  if (const JobCheck c = Validate(); !c) throw RigError("dual-quaternion skinning: " + c.why);
   const size_t n = positions.size() / 3;
   ParallelFor(n, ResolveThreads(threads), [&](size_t b, size_t e, unsigned) {
     for (size_t v = b; v < e; ++v) {

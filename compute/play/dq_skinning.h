@@ -9,6 +9,7 @@
 #include <glm/glm.hpp>
 
 #include "compute/rig/skinning.h"
+#include "core/job_check.h"
 
 namespace handrig {
 
@@ -26,7 +27,7 @@ void DualQuatsFromMatrices(std::span<const glm::mat4> matrices, std::span<DualQu
 struct DualQuatSkinningJob : SkinnedArrays {
   std::span<const DualQuat> joint_dual_quats;  // per skin joint: posed world x inverse bind, rigid
 
-  bool Validate() const;
+  JobCheck Validate() const;
   // Throws RigError when Validate fails; threads = 0 uses every core.
   void Run(unsigned threads = 0) const;
 };

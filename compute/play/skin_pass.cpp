@@ -65,23 +65,23 @@ SkinMethod ParseSkinMethod(std::string_view text) {
 
 const char* SkinMethodName(SkinMethod method) { return method == SkinMethod::Linear ? "lbs" : "dqs"; }
 
-std::string SkinMesh::Problem() const {
+JobCheck SkinMesh::Validate() const {
   const size_t n = positions.size() / 3;
-  if (positions.size() % 3 != 0) return "positions are not xyz triples";
-  if (n == 0) return "no vertices";
-  if (n > 0xffffffffu / 4) return "too many vertices";
-  if (!normals.empty() && normals.size() != 3 * n) return "normals and positions differ in count";
-  if (joints.size() != 4 * n || weights.size() != 4 * n) return "joints/weights are not 4 per vertex";
-  if (joint_count == 0) return "no skin joints";
+  if (positions.size() % 3 != 0) return {"positions are not xyz triples"};
+  if (n == 0) return {"no vertices"};
+  if (n > 0xffffffffu / 4) return {"too many vertices"};
+  if (!normals.empty() && normals.size() != 3 * n) return {"normals and positions differ in count"};
+  if (joints.size() != 4 * n || weights.size() != 4 * n) return {"joints/weights are not 4 per vertex"};
+  if (joint_count == 0) return {"no skin joints"};
   for (size_t i = 0; i < weights.size(); ++i) {
     if (!(weights[i] >= 0.0f && weights[i] < 2.0f)) {  // the pass's fixed point (NaN fails too)
-      return "vertex " + std::to_string(i / 4) + " has weight " + std::to_string(weights[i]) + ", outside [0, 2)";
+      return {"vertex " + std::to_string(i / 4) + " has weight " + std::to_string(weights[i]) + ", outside [0, 2)"};
     }
   }
   for (size_t i = 0; i < joints.size(); ++i) {
     if (joints[i] >= joint_count) {
-      return "vertex " + std::to_string(i / 4) + " names joint " + std::to_string(joints[i]) + " of " +
-             std::to_string(joint_count);
+      return {"vertex " + std::to_string(i / 4) + " names joint " + std::to_string(joints[i]) + " of " +
+              std::to_string(joint_count)};
     }
   }
   return {};
@@ -106,7 +106,7 @@ SkinPass::SkinPass(engine::Context& ctx, SkinMethod method, const SkinMesh& mesh
       position_texels_(PositionTexels(ctx, options)),
       pipeline_(ctx, PipelineDesc(method, position_texels_)) {
   using namespace engine;
-  if (const std::string p = mesh.Problem(); !p.empty()) throw std::invalid_argument("skinning: " + p);
+  if (const JobCheck c = mesh.Validate(); !c) throw std::invalid_argument("skinning: " + c.why);
   if (mesh.joint_count > kMaxJoints) {
     throw std::invalid_argument("skinning: " + std::to_string(mesh.joint_count) + " joints; the GPU pass takes at most " +
                                 std::to_string(kMaxJoints));

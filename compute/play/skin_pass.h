@@ -21,6 +21,7 @@
 #include "engine/buffer.h"
 #include "engine/pipeline.h"
 #include "engine/sequence.h"
+#include "core/job_check.h"
 
 namespace handrig {
 
@@ -36,8 +37,7 @@ struct SkinMesh {
   std::span<const uint16_t> joints;  // 4 joint indices per vertex
   std::span<const float> weights;    // 4 weights per vertex
   uint32_t joint_count = 0;          // skin joints (bone matrices per sample)
-  // Empty when usable, else what is wrong.
-  std::string Problem() const;
+  JobCheck Validate() const;
 };
 
 // The CPU reference of one pass sample: LBS (SkinningJob) or DQS (DualQuatSkinningJob).

@@ -94,34 +94,42 @@ using skin_detail::GpuBone;
 using skin_detail::kNoJoint;
 using skin_detail::SkinState;
 
-std::string SkinWeightsJob::Problem() const {
+JobCheck SkinWeightsJob::Validate() const {
   const size_t n = positions.size() / 3;
-  if (positions.empty() || positions.size() % 3 != 0) return "positions must be xyz triples of at least one vertex";
-  if (n > (1u << 26)) return "more than 2^26 vertices";
-  if (bones.empty() || bones.size() > kMaxSkinBones) return "1.." + std::to_string(kMaxSkinBones) + " bones required, got " + std::to_string(bones.size());
+  if (positions.empty() || positions.size() % 3 != 0) return {"positions must be xyz triples of at least one vertex"};
+  if (n > (1u << 26)) return {"more than 2^26 vertices"};
+  if (bones.empty() || bones.size() > kMaxSkinBones) {
+    return {"1.." + std::to_string(kMaxSkinBones) + " bones required, got " + std::to_string(bones.size())};
+  }
   for (size_t i = 0; i < bones.size(); ++i) {
     const SkinBone& b = bones[i];
     if (b.group >= kMaxSkinGroups || b.joint > 255 || !(b.blend_width > 0.0f) || !std::isfinite(b.blend_width)) {
-      return "bone " + std::to_string(i) + " (joint " + std::to_string(b.joint) + ") has a group >= " +
-             std::to_string(kMaxSkinGroups) + ", a joint > 255 or no positive blend width";
+      return {"bone " + std::to_string(i) + " (joint " + std::to_string(b.joint) + ") has a group >= " +
+              std::to_string(kMaxSkinGroups) + ", a joint > 255 or no positive blend width"};
     }
-    if ((b.contact_mask >> bones.size()) != 0 && bones.size() < 32) return "bone " + std::to_string(i) + " has contacts with bones that do not exist";
+    if ((b.contact_mask >> bones.size()) != 0 && bones.size() < 32) {
+      return {"bone " + std::to_string(i) + " has contacts with bones that do not exist"};
+    }
   }
   if (graph_offsets.size() != n + 1 || graph_offsets.front() != 0 || graph_offsets.back() * size_t{2} != graph_edges.size()) {
-    return "the vertex graph does not match the " + std::to_string(n) + " vertices";
+    return {"the vertex graph does not match the " + std::to_string(n) + " vertices"};
   }
   for (size_t v = 0; v < n; ++v) {
-    if (graph_offsets[v + 1] < graph_offsets[v]) return "vertex graph offsets decrease at vertex " + std::to_string(v);
+    if (graph_offsets[v + 1] < graph_offsets[v]) return {"vertex graph offsets decrease at vertex " + std::to_string(v)};
   }
   for (size_t e = 0; e < graph_edges.size(); e += 2) {
-    if (graph_edges[e] >= n) return "vertex graph edge " + std::to_string(e / 2) + " leads to vertex " + std::to_string(graph_edges[e]);
+    if (graph_edges[e] >= n) {
+      return {"vertex graph edge " + std::to_string(e / 2) + " leads to vertex " + std::to_string(graph_edges[e])};
+    }
   }
-  if (!(distance_unit > 0.0f)) return "distance_unit must be positive";
-  if (reach < 2 || reach > 0xfffe) return "reach must be 2..65534 units";
-  if (!(ambiguity_margin >= 0.0f) || !(graph_penalty >= 0.0f)) return "ambiguity_margin and graph_penalty must be >= 0";
-  if (!(smoothing_alpha >= 0.0f && smoothing_alpha <= 1.0f)) return "smoothing_alpha must be 0..1";
-  if (joints.size() != 4 * n || weights.size() != 4 * n) return "joints and weights need 4 entries per vertex";
-  if (!group_distance.empty() && group_distance.size() != kMaxSkinGroups * n) return "group_distance needs 8 entries per vertex";
+  if (!(distance_unit > 0.0f)) return {"distance_unit must be positive"};
+  if (reach < 2 || reach > 0xfffe) return {"reach must be 2..65534 units"};
+  if (!(ambiguity_margin >= 0.0f) || !(graph_penalty >= 0.0f)) return {"ambiguity_margin and graph_penalty must be >= 0"};
+  if (!(smoothing_alpha >= 0.0f && smoothing_alpha <= 1.0f)) return {"smoothing_alpha must be 0..1"};
+  if (joints.size() != 4 * n || weights.size() != 4 * n) return {"joints and weights need 4 entries per vertex"};
+  if (!group_distance.empty() && group_distance.size() != kMaxSkinGroups * n) {
+    return {"group_distance needs 8 entries per vertex"};
+  }
   return {};
 }
 
@@ -303,7 +311,7 @@ void GroupDistances(uint32_t group, std::span<uint16_t> d, std::span<const uint3
 }  // namespace
 
 void SkinWeightsJob::Run(unsigned threads) const {
-  if (const std::string p = Problem(); !p.empty()) throw RigError("skin weights: " + p);
+  if (const JobCheck c = Validate(); !c) throw RigError("skin weights: " + c.why);
   threads = ResolveThreads(threads);
   const size_t n = positions.size() / 3;
   const std::vector<GpuBone> gb = skin_detail::PackBones(bones);

@@ -31,6 +31,7 @@
 #include "engine/buffer.h"
 #include "engine/context.h"
 #include "engine/pipeline.h"
+#include "core/job_check.h"
 
 namespace handrig {
 
@@ -64,9 +65,7 @@ struct SkinWeightsJob {
   std::span<uint16_t> group_distance;      // out, optional: kMaxSkinGroups per vertex, graph distance to each group's seeds (kUnreached beyond reach)
   SkinWeightsStats* stats = nullptr;       // out, optional
 
-  // Empty when the job can run, else what is wrong with it.
-  std::string Problem() const;
-  bool Validate() const { return Problem().empty(); }
+  JobCheck Validate() const;
   // CPU reference; threads = 0 uses every core. Throws RigError for an invalid job.
   void Run(unsigned threads = 0) const;
 };

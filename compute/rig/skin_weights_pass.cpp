@@ -77,7 +77,7 @@ SkinWeightsPass::SkinWeightsPass(engine::Context& ctx)
 
 void SkinWeightsPass::Run(const SkinWeightsJob& job) {
   using namespace engine;
-  if (const std::string p = job.Problem(); !p.empty()) throw RigError("skin weights: " + p);
+  if (const JobCheck c = job.Validate(); !c) throw RigError("skin weights: " + c.why);
   const DeviceInfo& info = ctx_.info();
   const uint32_t n = static_cast<uint32_t>(job.positions.size() / 3);
   const uint64_t padded = PaddedVertexCount(n);

@@ -1,28 +1,45 @@
 #include "compute/rig/skinning.h"
 
+#include <string>
+
 #include "compute/rig/rig_error.h"
 #include "core/parallel_for.h"
 
 namespace handrig {
 
-bool SkinnedArrays::Valid(size_t joint_count) const {
+JobCheck SkinnedArrays::Check(size_t joint_count) const {
   const size_t n = positions.size() / 3;
-  if (positions.size() % 3 != 0 || joints.size() != 4 * n || weights.size() != 4 * n || out_positions.size() != 3 * n) {
-    return false;
+  if (positions.size() % 3 != 0) return {"positions: " + std::to_string(positions.size()) + " floats, not xyz triples"};
+  if (joints.size() != 4 * n) {
+    return {"joints: " + std::to_string(joints.size()) + " for " + std::to_string(n) + " vertices (4 each)"};
   }
-  if (!normals.empty() && (normals.size() != 3 * n || out_normals.size() != 3 * n)) return false;
-  for (uint16_t j : joints) {
-    if (j >= joint_count) return false;
+  if (weights.size() != 4 * n) {
+    return {"weights: " + std::to_string(weights.size()) + " for " + std::to_string(n) + " vertices (4 each)"};
   }
-  return true;
+  if (out_positions.size() != 3 * n) {
+    return {"out_positions: " + std::to_string(out_positions.size()) + " floats for " + std::to_string(n) + " vertices"};
+  }
+  if (!normals.empty() && normals.size() != 3 * n) {
+    return {"normals: " + std::to_string(normals.size()) + " floats for " + std::to_string(n) + " vertices"};
+  }
+  if (!normals.empty() && out_normals.size() != 3 * n) {
+    return {"out_normals: " + std::to_string(out_normals.size()) + " floats for " + std::to_string(n) + " vertices"};
+  }
+  for (size_t i = 0; i < joints.size(); ++i) {
+    if (joints[i] >= joint_count) {
+      return {"joints: vertex " + std::to_string(i / 4) + " uses joint " + std::to_string(joints[i]) + " of " +
+              std::to_string(joint_count)};
+    }
+  }
+  return {};
 }
 
-bool SkinningJob::Validate() const {
-  return Valid(joint_matrices.size());
+JobCheck SkinningJob::Validate() const {
+  return Check(joint_matrices.size());
 }
 
 void SkinningJob::Run(unsigned threads) const {
-  if (!Validate()) throw RigError("skinning: inconsistent arrays or a joint index without a matrix");
+  if (const JobCheck c = Validate(); !c) throw RigError("skinning: " + c.why);
   const size_t n = positions.size() / 3;
   ParallelFor(n, ResolveThreads(threads), [&](size_t b, size_t e, unsigned) {
     for (size_t v = b; v < e; ++v) {

@@ -6,6 +6,8 @@
 
 #include <glm/glm.hpp>
 
+#include "core/job_check.h"
+
 namespace handrig {
 
 // The mesh arrays every skinning job (LBS, DQS) reads and writes.
@@ -18,14 +20,14 @@ struct SkinnedArrays {
   std::span<float> out_normals;      // out: unit normals (when normals are given)
 
   // xyz positions, 4 joints and weights per vertex, outputs of the same size, normals optional,
-  // joint indices < joint_count.
-  bool Valid(size_t joint_count) const;
+  // joint indices < joint_count; else which array is wrong.
+  JobCheck Check(size_t joint_count) const;
 };
 
 struct SkinningJob : SkinnedArrays {
   std::span<const glm::mat4> joint_matrices;  // per skin joint: posed world x inverse bind (SkinMatrices)
 
-  bool Validate() const;
+  JobCheck Validate() const;
   // Normals go through the cofactor of the blended matrix (right for any invertible blend).
   void Run(unsigned threads = 0) const;
 };

@@ -37,8 +37,8 @@ vec3 Shade(vec3 n, const vec3& view_pos, const vec4& colour, const engine::Light
 }  // namespace
 
 void RasteriseCpu(const engine::RenderMesh& mesh, const engine::RenderFrame& frame, uint32_t width, uint32_t height) {
-  mesh.Validate();
-  frame.Validate(width, height);
+  mesh.Check();
+  frame.Check(width, height);
   const engine::Camera& cam = frame.camera;
   const engine::Lighting& l = frame.lighting;
   const bool perspective = cam.kind == engine::Projection::Perspective;
