@@ -7,19 +7,13 @@
 #include "compute/ordered_float.h"
 #include "compute/quad_walk.h"
 #include "engine/sequence.h"
+#include "shaders/hand_norm_push.h"
 #include "shaders/spirv.h"
 
 namespace handrig {
 
 namespace {
-struct Push {
-  float row0[4], row1[4], row2[4];
-  float origin_zmin[4];
-  QuadWalk walk;
-  uint32_t count, first;
-  float key_min, inv_bin_width;
-  uint32_t bins, key_mode;
-};
+using Push = gpu::HandNormPush;  // declared once for this pass and its shader
 static_assert(sizeof(Push) == 108);
 }  // namespace
 
@@ -37,9 +31,9 @@ void HandNormPass::Run(const HandNormJob& job, const DeviceMesh& mesh) {
 
   Push push{};
   const glm::mat4 t = glm::transpose(job.to_frame);
-  std::memcpy(push.row0, &t[0][0], 16);
-  std::memcpy(push.row1, &t[1][0], 16);
-  std::memcpy(push.row2, &t[2][0], 16);
+  push.row0 = t[0];
+  push.row1 = t[1];
+  push.row2 = t[2];
   push.origin_zmin[0] = job.origin.x;
   push.origin_zmin[1] = job.origin.y;
   push.origin_zmin[2] = job.origin.z;

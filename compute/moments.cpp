@@ -8,6 +8,7 @@
 
 #include "compute/quad_walk.h"
 #include "engine/sequence.h"
+#include "shaders/moments_push.h"
 #include "shaders/spirv.h"
 #include "core/parallel_for.h"
 
@@ -59,13 +60,7 @@ void MomentsJob::Run(unsigned threads) const {
 }
 
 namespace {
-struct Push {
-  float row0[4], row1[4], row2[4];
-  QuadWalk walk;
-  uint32_t count;
-  float z_min;
-  uint32_t group_offset;
-};
+using Push = gpu::MomentsPush;  // declared once for this pass and its shader
 static_assert(sizeof(Push) == 80);
 }  // namespace
 
@@ -85,9 +80,9 @@ void MomentsPass::Run(const MomentsJob& job, const DeviceMesh& mesh) {
   StorageBuffer partials(ctx_, uint64_t{total} * 10 * 4, HostAccess::Read);
   Push push{};
   const glm::mat4 t = glm::transpose(job.transform);
-  std::memcpy(push.row0, &t[0][0], 16);
-  std::memcpy(push.row1, &t[1][0], 16);
-  std::memcpy(push.row2, &t[2][0], 16);
+  push.row0 = t[0];
+  push.row1 = t[1];
+  push.row2 = t[2];
   push.z_min = job.z_min;
   Sequence seq(ctx_, static_cast<uint32_t>(mesh.chunks().size()) + 1, 1);
   seq.Begin();

@@ -11,6 +11,7 @@
 #include "compute/ordered_float.h"
 #include "compute/quad_walk.h"
 #include "engine/sequence.h"
+#include "shaders/profile_push.h"
 #include "shaders/spirv.h"
 #include "core/parallel_for.h"
 
@@ -141,12 +142,7 @@ void ProfileJob::Run(unsigned threads) const {
 }
 
 namespace {
-struct Push {
-  float row0[4], row1[4], row2[4];
-  QuadWalk walk;
-  uint32_t count, axis_count, bins, nearest_only, use_shared, quad_stride, quad_offset;
-  float spill;
-};
+using Push = gpu::ProfilePush;  // declared once for this pass and its shader
 static_assert(sizeof(Push) == 100);
 // Shared cells: as many as the device allows (at most 8192 uints = 32 KiB).
 uint32_t SharedUints(const engine::DeviceInfo& info) {
@@ -186,9 +182,9 @@ void ProfilePass::Run(const ProfileJob& job, const DeviceMesh& mesh) {
   }
   Push push{};
   const glm::mat4 t = glm::transpose(job.to_frame);
-  std::memcpy(push.row0, &t[0][0], 16);
-  std::memcpy(push.row1, &t[1][0], 16);
-  std::memcpy(push.row2, &t[2][0], 16);
+  push.row0 = t[0];
+  push.row1 = t[1];
+  push.row2 = t[2];
   push.axis_count = static_cast<uint32_t>(job.axes.size());
   push.bins = job.bins;
   push.nearest_only = job.nearest_only ? 1 : 0;

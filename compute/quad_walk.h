@@ -5,16 +5,11 @@
 #include <cstdint>
 
 #include "engine/context.h"
+#include "shaders/quad_walk.h"
 
 namespace handrig {
 
-struct QuadWalk {
-  uint32_t quads = 0;        // quads in the chunk: ceil(vertices / 4)
-  uint32_t per_group = 0;    // quads per workgroup (256 * steps)
-  uint32_t lane_stride = 0;  // quad distance between neighbouring lanes
-  uint32_t step_stride = 0;  // quad distance between a lane's steps
-  uint32_t steps = 0;        // steps per lane
-};
+using QuadWalk = gpu::QuadWalk;  // declared once for C++ and GLSL (shaders/quad_walk.h)
 
 inline constexpr uint32_t kLanesPerGroup = 256;
 
@@ -23,7 +18,7 @@ inline constexpr uint32_t kLanesPerGroup = 256;
 // few, large workgroups, which keeps bins coherent and cuts atomics and dispatch overhead.
 // `coalesced` forces the GPU layout (for shaders that reduce across neighbouring lanes).
 inline QuadWalk MakeQuadWalk(const engine::DeviceInfo& info, uint32_t vertices, bool coalesced = false) {
-  QuadWalk w;
+  QuadWalk w{};
   w.quads = (vertices + 3) / 4;
   const bool cpu = info.type == VK_PHYSICAL_DEVICE_TYPE_CPU && !coalesced;
   w.steps = cpu ? 64 : 16;

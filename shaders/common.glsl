@@ -35,16 +35,8 @@ float floatFromOrdered(uint o) {
     v[3] = qc_.yzw;                                                           \
   }
 
-// How a workgroup walks its quads: quad = group_base + lane * lane_stride + step * step_stride for
-// step < steps. GPUs use lane_stride 1 (neighbouring lanes read neighbouring memory); CPU devices
-// (lavapipe) use contiguous runs per lane, which keeps each lane's bins coherent.
-struct QuadWalk {
-  uint quads;        // quads in this chunk (ceil(count / 4))
-  uint per_group;    // quads per workgroup
-  uint lane_stride;  // quad distance between neighbouring lanes
-  uint step_stride;  // quad distance between a lane's steps
-  uint steps;        // steps per lane
-};
+// How a workgroup walks its quads (struct QuadWalk, shared with C++).
+#include "quad_walk.h"
 // Quad index of this lane's step s; increasing in s, so a loop may break at the first k >= quads.
 #define QUAD_INDEX(walk, s) \
   (gl_WorkGroupID.x * (walk).per_group + gl_LocalInvocationID.x * (walk).lane_stride + (s) * (walk).step_stride)

@@ -16,17 +16,7 @@ layout(std430, binding = 0) readonly buffer Positions { vec4 pos4[]; };  // this
 layout(std430, binding = 1) buffer Envelope { uint envelope[]; };        // ordered-float max per bin
 layout(std430, binding = 2) buffer EnvelopeVertex { uint envelope_vertex[]; };  // PHASE 1 output
 
-layout(push_constant) uniform Push {
-  vec4 row0, row1, row2;   // input -> paper frame, affine rows
-  vec4 origin_zmin;        // xyz: origin (paper frame), w: envelope z_min
-  QuadWalk walk;
-  uint count;              // vertices in this chunk
-  uint first;              // global index of the chunk's first vertex
-  float key_min;
-  float inv_bin_width;
-  uint bins;
-  uint key_mode;           // 0: x, 1: polar angle
-} pc;
+#include "hand_norm_push.h"  // pc: the push constants, declared once for the shader and its C++ pass
 
 shared uint local_env[MAX_BINS];
 uint run_bin = NO_BIN;  // this lane's current bin (PHASE 0)

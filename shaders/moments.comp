@@ -10,13 +10,7 @@ layout(local_size_x = 256) in;
 layout(std430, binding = 0) readonly buffer Positions { vec4 pos4[]; };       // this chunk, whole quads
 layout(std430, binding = 1) writeonly buffer Partials { float partials[]; };  // 10 per workgroup
 
-layout(push_constant) uniform Push {
-  vec4 row0, row1, row2;  // affine rows of M
-  QuadWalk walk;
-  uint count;             // vertices in this chunk
-  float z_min;
-  uint group_offset;      // index of this dispatch's first workgroup in `partials`
-} pc;
+#include "moments_push.h"  // pc: the push constants, declared once for the shader and its C++ pass
 
 shared float red[10][256];  // per-subgroup sums (at most 256 subgroups of size >= 1)
 

@@ -22,18 +22,7 @@ layout(std430, binding = 0) readonly buffer Positions { vec4 pos4[]; };
 layout(std430, binding = 1) readonly buffer Axes { Axis axes[]; };
 layout(std430, binding = 2) buffer Bins { uint bins_out[]; };  // [axis][bin][t_max, t_min, w_max, w_min, count]
 
-layout(push_constant) uniform Push {
-  vec4 row0, row1, row2;
-  QuadWalk walk;
-  uint count;
-  uint axis_count;
-  uint bins;
-  uint nearest_only;
-  uint use_shared;     // axis_count * bins * 5 <= SHARED_UINTS
-  uint quad_stride;    // every quad_stride-th quad of 4 vertices is used (walk.quads counts those)
-  uint quad_offset;    // the chunk's first used quad
-  float spill;         // > 0: a member's t, w also reach the neighbouring bins, moved inwards by spill x its distance past their edge
-} pc;
+#include "profile_push.h"  // pc: the push constants, declared once for the shader and its C++ pass
 
 shared uint cells[SHARED_UINTS];
 

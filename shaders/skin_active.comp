@@ -1,4 +1,5 @@
 #version 450
+#extension GL_GOOGLE_include_directive : require
 // Skin weights, step 2 bookkeeping: lists the blocks of 256 vertices the next relaxation sweep
 // must visit: those the previous sweep flagged (a neighbouring vertex in another block changed,
 // or the block itself had not settled). On the first sweep: every block except those whose vertices all carry the same seed code as
@@ -12,16 +13,7 @@ layout(std430, binding = 0) readonly buffer BlockGraph { uint block_graph[]; }; 
 layout(std430, binding = 1) buffer Blocks { uint blocks[]; };                    // changed flags (2 x blocks), active lists, seed codes
 layout(std430, binding = 2) buffer Args { uint args[]; };                        // per chunk: indirect workgroup counts
 
-layout(push_constant) uniform Push {
-  uint block_first;   // this chunk's first block
-  uint block_count;   // its blocks
-  uint block_total;   // blocks of the whole mesh (the row array's length - 1)
-  uint all;           // 1: every block (first sweep)
-  uint changed_in;    // offset of the previous sweep's flags in Blocks
-  uint list_offset;   // offset of this chunk's active list
-  uint length_index;  // index of its length in Args (x of the relaxation's indirect workgroup counts)
-  uint mask_offset;   // offset of the per-block seed codes (skin_seed)
-} pc;
+#include "skin_active_push.h"  // pc: the push constants, declared once for the shader and its C++ pass
 
 void main() {
   const uint i = gl_GlobalInvocationID.x;

@@ -25,19 +25,7 @@ layout(std430, binding = 3) buffer Counters { uint counters[]; };  // [flag_inde
 layout(std430, binding = 5) readonly buffer Args { uint args[]; };  // [length_index]: blocks listed (the indirect workgroup count)
 layout(std430, binding = 4) buffer Blocks { uint blocks[]; };  // changed flags (2 x blocks), active lists, seed codes
 
-layout(push_constant) uniform Push {
-  uint count;         // vertices in this chunk
-  uint first;         // the chunk's first vertex (a multiple of 256)
-  uint edge_base;     // first edge of the Edges binding
-  uint reach;         // distances above this stay unreached
-  uint flag_index;    // counter to bump when a block changed
-  uint changed_out;   // offset of this sweep's changed flags in Blocks
-  uint list_offset;   // offset of this chunk's active list in Blocks
-  uint length_index;  // index of its length in Args
-  uint all;           // 1: sweep 0 (whole blocks first), else start from the pending vertices
-  uint pending_offset;  // offset in Blocks of the pending bits (a bit per vertex, 8 words per block)
-  uint inner_sweeps;    // inner sweeps of a block before the rest waits for the next sweep (>= 1)
-} pc;
+#include "skin_relax_push.h"  // pc: the push constants, declared once for the shader and its C++ pass
 
 #define LANES (RELAX_BLOCK / 4u)
 

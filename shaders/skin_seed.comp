@@ -15,15 +15,7 @@ layout(std430, binding = 2) writeonly buffer Distance { uvec4 dist[]; };  // who
 layout(std430, binding = 3) buffer Counters { uint counters[]; };        // [0, 8): seeds per group
 layout(std430, binding = 5) buffer Blocks { uint blocks[]; };            // [mask_offset + block]: seed codes present
 
-layout(push_constant) uniform Push {
-  QuadWalk walk;
-  uint count;         // vertices in this chunk
-  uint first;         // the chunk's first vertex
-  uint bone_count;
-  uint connectivity;  // 0: no seeds (Euclidean baseline)
-  float margin2;      // (1 + ambiguity margin)^2
-  uint mask_offset;   // per block of 256 vertices: bit g set where a vertex seeds group g, bit 8 where one seeds none
-} pc;
+#include "skin_seed_push.h"  // pc: the push constants, declared once for the shader and its C++ pass
 
 shared uint group_seeds[8];
 uint lane_seeds[8] = uint[8](0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u);

@@ -16,13 +16,7 @@ layout(binding = 1) uniform usamplerBuffer edges;     // neighbour, length (rg32
 layout(binding = 2) uniform usamplerBuffer state_in;  // whole mesh, rgba32ui
 layout(std430, binding = 3) writeonly buffer StateOut { uvec4 state_out[]; };
 
-layout(push_constant) uniform Push {
-  QuadWalk walk;
-  uint count;      // vertices in this chunk
-  uint first;      // the chunk's first vertex
-  uint edge_base;  // first edge of the Edges binding
-  float alpha;
-} pc;
+#include "skin_smooth_push.h"  // pc: the push constants, declared once for the shader and its C++ pass
 
 // Bit j set: joint j has a positive weight in s.
 uint JointMask(uvec4 s) {

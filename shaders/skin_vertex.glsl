@@ -23,10 +23,7 @@ layout(binding = 3) uniform samplerBuffer bones;        // joint j: texels 2j, 2
 layout(std430, binding = 4) writeonly buffer OutPositions { float out_pos[]; };
 layout(std430, binding = 5) writeonly buffer OutNormals { float out_nrm[]; };
 
-layout(push_constant) uniform Push {
-  uint vertices;     // in this slice (whole quads)
-  uint has_normals;  // 0: positions only
-} pc;
+#include "skin_vertex_push.h"  // pc: the push constants, declared once for the shader and its C++ pass
 
 #define BONE(i) texelFetch(bones, int(i))
 

@@ -15,17 +15,7 @@ layout(binding = 2) uniform usamplerBuffer dist;  // whole mesh (rgba32ui)
 layout(std430, binding = 3) writeonly buffer State { uvec4 state[]; };  // whole mesh: influences
 layout(std430, binding = 4) buffer Counters { uint counters[]; };       // [8]: vertices no group reached
 
-layout(push_constant) uniform Push {
-  QuadWalk walk;
-  uint count;              // vertices in this chunk
-  uint first;              // the chunk's first vertex
-  uint bone_count;
-  uint connectivity;       // 0: Euclidean baseline
-  float penalty_per_unit;  // graph penalty x distance unit (m per graph unit)
-  float fade_start;        // graph distance (units) where a group's influence starts fading
-  float inv_fade;          // 1 / (reach - fade_start)
-  uint group_bones[8];     // per group: bit b set for its bones
-} pc;
+#include "skin_weights_push.h"  // pc: the push constants, declared once for the shader and its C++ pass
 
 shared uint group_fallback;
 uint lane_fallback = 0u;

@@ -9,14 +9,14 @@
 
 #include "compute/play/oct_normal.h"
 #include "compute/rig/skinning.h"
+#include "shaders/skin_vertex_push.h"
 #include "shaders/spirv.h"
 
 namespace handrig {
 
 namespace {
-struct Push {
-  uint32_t vertices, has_normals;
-};
+using Push = gpu::SkinVertexPush;  // declared once for this pass and its shaders
+static_assert(sizeof(Push) == 8);
 constexpr uint32_t kGroupSize = 256;  // local_size_x of both shaders (skin_vertex.glsl)
 // Bytes per quad of vertices, per buffer (skin_vertex.glsl; buffers are padded to whole quads so
 // that every slice starts at a multiple of 16 bytes x a power of two).

@@ -13,6 +13,11 @@
 #include "compute/rig/rig_error.h"
 #include "compute/rig/skin_weights.h"
 #include "engine/sequence.h"
+#include "shaders/skin_active_push.h"
+#include "shaders/skin_relax_push.h"
+#include "shaders/skin_seed_push.h"
+#include "shaders/skin_smooth_push.h"
+#include "shaders/skin_weights_push.h"
 #include "shaders/spirv.h"
 #include "core/parallel_for.h"
 
@@ -23,29 +28,13 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double Ms(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
-struct SeedPush {
-  QuadWalk walk;
-  uint32_t count, first, bone_count, connectivity;
-  float margin2;
-  uint32_t mask_offset;
-};
-struct ActivePush {
-  uint32_t block_first, block_count, block_total, all, changed_in, list_offset, length_index, mask_offset;
-};
-struct RelaxPush {
-  uint32_t count, first, edge_base, reach, flag_index, changed_out, list_offset, length_index, all, pending_offset, inner_sweeps;
-};
-struct WeightsPush {
-  QuadWalk walk;
-  uint32_t count, first, bone_count, connectivity;
-  float penalty_per_unit, fade_start, inv_fade;
-  uint32_t group_bones[kMaxSkinGroups];  // bones of each group (bit per bone)
-};
-struct SmoothPush {
-  QuadWalk walk;
-  uint32_t count, first, edge_base;
-  float alpha;
-};
+// Each pass's push constants, declared once for it and its shader (shaders/skin_*_push.h).
+using gpu::ActivePush;
+using gpu::RelaxPush;
+using gpu::SeedPush;
+using gpu::SmoothPush;
+using gpu::WeightsPush;
+static_assert(sizeof(WeightsPush::group_bones) == kMaxSkinGroups * sizeof(uint32_t));
 static_assert(sizeof(SeedPush) == 44 && sizeof(ActivePush) == 32 && sizeof(RelaxPush) == 44 && sizeof(WeightsPush) == 80 &&
               sizeof(SmoothPush) == 36);
 
