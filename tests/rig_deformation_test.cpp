@@ -103,7 +103,9 @@ TEST(DeformationJob, CountsCollapsedAndInvertedTrianglesAmongTheMovedOnes) {
   std::vector<glm::mat4> m(kJointCount, glm::mat4(1.0f));
   m[7] = glm::translate(glm::mat4(1.0f), glm::vec3(0, 0, 1e-3f));  // joint 7 "moves" (no rotation)
   DeformationJob job{rest, posed, idx, joints, weights, m, 0.1f};
-  ASSERT_TRUE(job.Validate());
+  ASSERT_TRUE(job.Validate()) << job.Validate().why;
+  EXPECT_EQ((DeformationJob{rest, posed, idx, joints, weights, std::span(m).first(7), 0.1f}.Validate().why),
+            "joints: vertex 3 uses joint 7 of 7");
   const DeformationStats s = job.Run(1);
   EXPECT_EQ(s.triangles, 3u);
   EXPECT_EQ(s.affected, 2u);
