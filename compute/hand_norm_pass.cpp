@@ -7,19 +7,13 @@
 #include "compute/ordered_float.h"
 #include "compute/quad_walk.h"
 #include "engine/sequence.h"
+#include "shaders/hand_norm_push.h"
 #include "shaders/spirv.h"
 
 namespace handrig {
 
 namespace {
-struct Push {
-  float row0[4], row1[4], row2[4];
-  float origin_zmin[4];
-  QuadWalk walk;
-  uint32_t count, first;
-  float key_min, inv_bin_width;
-  uint32_t bins, key_mode;
-};
+using Push = gpu::HandNormPush;  // declared once for this pass and its shader
 static_assert(sizeof(Push) == 108);
 }  // namespace
 
@@ -29,7 +23,7 @@ HandNormPass::HandNormPass(engine::Context& ctx)
       vertex_pipeline_(ctx, {"hand_norm_vertex", shaders::hand_norm_comp(), 3, sizeof(Push), {1}}) {}
 
 void HandNormPass::Run(const HandNormJob& job, const DeviceMesh& mesh) {
-  if (!job.Validate()) throw std::invalid_argument("HandNormJob: invalid job");
+  if (const JobCheck c = job.Validate(); !c) throw std::invalid_argument("HandNormJob: " + c.why);
   if (mesh.vertex_count() != job.positions.size() / 3) throw std::invalid_argument("HandNormPass: mesh/job mismatch");
   using namespace engine;
   StorageBuffer envelope(ctx_, job.bins * 4, HostAccess::Read);
@@ -37,9 +31,9 @@ void HandNormPass::Run(const HandNormJob& job, const DeviceMesh& mesh) {
 
   Push push{};
   const glm::mat4 t = glm::transpose(job.to_frame);
-  std::memcpy(push.row0, &t[0][0], 16);
-  std::memcpy(push.row1, &t[1][0], 16);
-  std::memcpy(push.row2, &t[2][0], 16);
+  push.row0 = t[0];
+  push.row1 = t[1];
+  push.row2 = t[2];
   push.origin_zmin[0] = job.origin.x;
   push.origin_zmin[1] = job.origin.y;
   push.origin_zmin[2] = job.origin.z;

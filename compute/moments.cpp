@@ -3,10 +3,12 @@
 #include <array>
 #include <cstring>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "compute/quad_walk.h"
 #include "engine/sequence.h"
+#include "shaders/moments_push.h"
 #include "shaders/spirv.h"
 #include "core/parallel_for.h"
 
@@ -25,8 +27,12 @@ Moments MomentsFromSums(const double s[10]) {
   return m;
 }
 
-bool MomentsJob::Validate() const {
-  return result != nullptr && positions.size() % 3 == 0 && !positions.empty();
+JobCheck MomentsJob::Validate() const {
+  if (!result) return {"result: none"};
+  if (positions.size() % 3 != 0 || positions.empty()) {
+    return {"positions: " + std::to_string(positions.size()) + " floats, not one or more xyz triples"};
+  }
+  return {};
 }
 
 void MomentsJob::Run(unsigned threads) const {
@@ -54,13 +60,7 @@ void MomentsJob::Run(unsigned threads) const {
 }
 
 namespace {
-struct Push {
-  float row0[4], row1[4], row2[4];
-  QuadWalk walk;
-  uint32_t count;
-  float z_min;
-  uint32_t group_offset;
-};
+using Push = gpu::MomentsPush;  // declared once for this pass and its shader
 static_assert(sizeof(Push) == 80);
 }  // namespace
 
@@ -68,9 +68,8 @@ MomentsPass::MomentsPass(engine::Context& ctx)
     : ctx_(ctx), pipeline_(ctx, {"moments", shaders::moments_comp(), 2, sizeof(Push), {}}) {}
 
 void MomentsPass::Run(const MomentsJob& job, const DeviceMesh& mesh) {
-  if (!job.Validate() || mesh.vertex_count() != job.positions.size() / 3) {
-    throw std::invalid_argument("MomentsJob: invalid job");
-  }
+  if (const JobCheck c = job.Validate(); !c) throw std::invalid_argument("MomentsJob: " + c.why);
+  if (mesh.vertex_count() != job.positions.size() / 3) throw std::invalid_argument("MomentsPass: mesh/job mismatch");
   using namespace engine;
   std::vector<uint32_t> groups;
   uint32_t total = 0;
@@ -81,9 +80,9 @@ void MomentsPass::Run(const MomentsJob& job, const DeviceMesh& mesh) {
   StorageBuffer partials(ctx_, uint64_t{total} * 10 * 4, HostAccess::Read);
   Push push{};
   const glm::mat4 t = glm::transpose(job.transform);
-  std::memcpy(push.row0, &t[0][0], 16);
-  std::memcpy(push.row1, &t[1][0], 16);
-  std::memcpy(push.row2, &t[2][0], 16);
+  push.row0 = t[0];
+  push.row1 = t[1];
+  push.row2 = t[2];
   push.z_min = job.z_min;
   Sequence seq(ctx_, static_cast<uint32_t>(mesh.chunks().size()) + 1, 1);
   seq.Begin();

@@ -71,8 +71,16 @@ TEST(SkinningJob, RigidAndBlendedTransforms) {
 TEST(SkinningJob, InvalidJobsThrow) {
   Cloud c;
   std::vector<glm::mat4> m(6, glm::mat4(1.0f));  // joint 6 has no matrix
-  EXPECT_FALSE(Job(c, m).Validate());
-  EXPECT_THROW(Job(c, m).Run(1), RigError);
+  const std::string why = Job(c, m).Validate().why;
+  EXPECT_NE(why.find("uses joint 6 of 6"), std::string::npos) << why;
+  try {
+    Job(c, m).Run(1);
+    FAIL() << "a joint without a matrix was accepted";
+  } catch (const RigError& e) {
+    EXPECT_EQ(std::string(e.what()), "skinning: " + why);
+  }
+  c.out_p.pop_back();
+  EXPECT_EQ(Job(c, m).Validate().why.rfind("out_positions: ", 0), 0u) << Job(c, m).Validate().why;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -95,7 +103,9 @@ TEST(DeformationJob, CountsCollapsedAndInvertedTrianglesAmongTheMovedOnes) {
   std::vector<glm::mat4> m(kJointCount, glm::mat4(1.0f));
   m[7] = glm::translate(glm::mat4(1.0f), glm::vec3(0, 0, 1e-3f));  // joint 7 "moves" (no rotation)
   DeformationJob job{rest, posed, idx, joints, weights, m, 0.1f};
-  ASSERT_TRUE(job.Validate());
+  ASSERT_TRUE(job.Validate()) << job.Validate().why;
+  EXPECT_EQ((DeformationJob{rest, posed, idx, joints, weights, std::span(m).first(7), 0.1f}.Validate().why),
+            "joints: vertex 3 uses joint 7 of 7");
   const DeformationStats s = job.Run(1);
   EXPECT_EQ(s.triangles, 3u);
   EXPECT_EQ(s.affected, 2u);
