@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <numeric>
 #include <string>
 #include <vector>
 
@@ -633,6 +634,56 @@ TEST(ContactWeb, FusedFingersHaveTheirWebWhereTheSeamMeetsThePalm) {
   EXPECT_EQ(WebBelowContact(no_palm, q2), UINT32_MAX);
   q2.a = q2.b = 1;
   EXPECT_EQ(WebBelowContact(no_palm, q2), UINT32_MAX);  // one finger is not a pair
+}
+
+// The web below a contact is the highest vertex of the section's bin where the seam meets the
+// palm; on a flat top many lie at one height (here mirrored about y = 0), and which of them is
+// the web must not follow the file's vertex order (it took the lowest index among equals: 7 mm
+// apart here, reversed).
+TEST(ContactWeb, TheWebDoesNotFollowTheVertexOrder) {
+  const std::vector<float> framed = FusedFingersOnAPalm(0.0);
+  const size_t n = framed.size() / 3;
+  // The same points in reverse order, and in a stride order (a permutation: the stride is
+  // bumped until it is prime to n).
+  std::vector<uint32_t> reversed(n), strided(n);
+  for (size_t i = 0; i < n; ++i) reversed[i] = static_cast<uint32_t>(n - 1 - i);
+  size_t stride = 7919;
+  while (std::gcd(stride, n) != 1) ++stride;
+  for (size_t i = 0; i < n; ++i) strided[i] = static_cast<uint32_t>((i * stride) % n);
+  for (const auto* order : {&reversed, &strided}) {
+    std::vector<float> permuted(framed.size());
+    std::vector<uint32_t> new_index(n);
+    for (size_t i = 0; i < n; ++i) {
+      const uint32_t from = (*order)[i];
+      std::copy_n(framed.begin() + 3 * from, 3, permuted.begin() + 3 * i);
+      new_index[from] = static_cast<uint32_t>(i);
+    }
+    auto nearest = [&](const dvec3& q) {
+      uint32_t best = 0;
+      for (uint32_t i = 0; i < n; ++i) {
+        if (glm::length(Framed(framed, i) - q) < glm::length(Framed(framed, best) - q)) best = i;
+      }
+      return best;
+    };
+    ContactWebQuery q;
+    q.tips = {nearest({-30, 0, 100}), nearest({-7.5, 0, 148}), nearest({7.5, 0, 148}), nearest({30, 0, 100}),
+              nearest({40, 0, 50})};
+    q.a = 1;
+    q.b = 2;
+    q.contact = nearest({0, 0, 139.5});
+    q.origin = dvec3(0, 0, -60);
+    q.hand_scale_mm = 200;
+    q.band_mm = 0.5;
+    ContactWebQuery qp = q;
+    for (int g = 0; g < 5; ++g) qp.tips[g] = new_index[q.tips[g]];
+    qp.contact = new_index[q.contact];
+    const uint32_t web = WebBelowContact(framed, q), web_p = WebBelowContact(permuted, qp);
+    ASSERT_NE(web, UINT32_MAX);
+    ASSERT_NE(web_p, UINT32_MAX);
+    const dvec3 a = Framed(framed, web), b = Framed(permuted, web_p);
+    // Within the points' spacing (0.4 mm): equals may remain, but side by side.
+    EXPECT_LT(glm::length(a - b), 0.5) << a.x << " " << a.y << " " << a.z << " vs " << b.x << " " << b.y << " " << b.z;
+  }
 }
 
 // How many of the finder's notes say `what`.

@@ -41,8 +41,12 @@ uint32_t WebBelowContact(std::span<const float> framed, const ContactWebQuery& q
   const double thick_depth = 0.2 * scale;
   const size_t bins = static_cast<size_t>(std::ceil((top - bottom) / bin));
   std::vector<uint32_t> count(bins, 0);
+  // Per bin its highest vertex; among equals (a flat top, a section symmetric about the frame's
+  // xz plane) the one farthest towards the frame's +y, not the lowest index: which vertex of a
+  // row of equals is the web must not follow the file's vertex order.
   std::vector<uint32_t> highest(bins, UINT32_MAX);
-  std::vector<double> highest_h(bins, -1e300);
+  std::vector<double> highest_h(bins, -1e300), highest_y(bins, -1e300);
+  const double side = depth.y >= 0 ? 1.0 : -1.0;
   std::vector<double> depth_lo(bins, 1e300), depth_hi(bins, -1e300);
   for (size_t i = 0; i < n; ++i) {
     const dvec3 rel = P(static_cast<uint32_t>(i)) - mid;
@@ -55,8 +59,9 @@ uint32_t WebBelowContact(std::span<const float> framed, const ContactWebQuery& q
     depth_hi[k] = std::max(depth_hi[k], y);
     if (std::abs(y) > half_depth) continue;
     ++count[k];
-    if (h > highest_h[k]) {
+    if (h > highest_h[k] || (h == highest_h[k] && side * y > highest_y[k])) {
       highest_h[k] = h;
+      highest_y[k] = side * y;
       highest[k] = static_cast<uint32_t>(i);
     }
   }
