@@ -127,29 +127,63 @@ TEST_P(ExternalHand, IsWellFormed) {
   }
 }
 
+// One stability check per hand and process, shared by the tests below (the first prints it).
+const bench::StabilityReport& Stability(int i, engine::Context& ctx) {
+  static std::vector<std::optional<bench::StabilityReport>> cache(SmallHands().size());
+  if (!cache[i]) {
+    const testhands::TestHand& h = Hand(i);
+    LandmarkFinder finder(&ctx);
+    cache[i] = bench::CheckStability(h.mesh, h.units, finder, {}, 11);
+    const bench::StabilityReport& s = *cache[i];
+    std::printf("[ measured ] %s/%s: base %s; max move %.3f mm; refusals %d\n", h.source.c_str(), h.name.c_str(),
+                s.base_ok ? "accepted" : s.base_error.c_str(), s.max_move_mm, s.refusals);
+    for (const auto& v : s.variants) {
+      std::printf("[ measured ]   %-18s %s %.3f mm %s\n", v.name.c_str(), v.ok ? "accepted" : v.error.c_str(), v.max_move_mm,
+                  v.worst_joint >= 0 ? std::string(kJointNames[v.worst_joint]).c_str() : "");
+    }
+  }
+  return *cache[i];
+}
+
 // Measures what issue 11 asks of every test hand, prints it, and checks that the measurement
 // itself worked (six variants, finite moves); the targets are asserted below.
 TEST_P(ExternalHand, StabilityIsMeasured) {
-  const testhands::TestHand& h = Hand(GetParam());
-  LandmarkFinder finder(&ctx());
-  const bench::StabilityReport s = bench::CheckStability(h.mesh, h.units, finder, {}, 11);
-  std::printf("[ measured ] %s/%s: base %s; max move %.3f mm; refusals %d\n", h.source.c_str(), h.name.c_str(),
-              s.base_ok ? "accepted" : s.base_error.c_str(), s.max_move_mm, s.refusals);
-  for (const auto& v : s.variants) {
-    std::printf("[ measured ]   %-18s %s %.3f mm %s\n", v.name.c_str(), v.ok ? "accepted" : v.error.c_str(), v.max_move_mm,
-                v.worst_joint >= 0 ? std::string(kJointNames[v.worst_joint]).c_str() : "");
-  }
+  const bench::StabilityReport& s = Stability(GetParam(), ctx());
   ASSERT_EQ(s.variants.size(), 6u);
   for (const auto& v : s.variants) EXPECT_TRUE(std::isfinite(v.max_move_mm));
 }
 
+// The variants without noise: the same surface renumbered, and written and read back as PLY, OBJ
+// and STL (the STL reader welds its corners in an order of its own). No stage may follow the
+// vertex order (every helper visits every vertex; ties fall to geometry, not the index), so the
+// joints move by float rounding at most: the same answer, accepted or refused alike.
+TEST_P(ExternalHand, Issue11_StableUnderRenumberingAndFileFormats) {
+  const bench::StabilityReport& s = Stability(GetParam(), ctx());
+  int checked = 0;
+  for (const auto& v : s.variants) {
+    if (v.name != "renumbered" && v.name != "ply" && v.name != "obj" && v.name != "stl") continue;
+    ++checked;
+    EXPECT_EQ(v.ok, s.base_ok) << v.name << ": " << (v.ok ? s.base_error : v.error);
+    EXPECT_LE(v.max_move_mm, kStabilityTargetMm) << v.name << " moved "
+                                                 << (v.worst_joint >= 0 ? kJointNames[v.worst_joint] : "");
+  }
+  EXPECT_EQ(checked, 4);
+}
+
 INSTANTIATE_TEST_SUITE_P(Small, ExternalHand, ::testing::Range(0, static_cast<int>(SmallHands().size())), HandName);
 
-// TODO(issue 11): the finder is not yet stable to renumbering, jitter and file format.
-TEST_P(ExternalHand, DISABLED_Issue11_StableWithinTenthMm) {
-  const testhands::TestHand& h = Hand(GetParam());
-  LandmarkFinder finder(&ctx());
-  const bench::StabilityReport s = bench::CheckStability(h.mesh, h.units, finder, {}, 11);
+// TODO(issue 11): 5 um of jitter still moves joints by 0.07-1.4 mm on these hands (renumbering
+// and the file formats move nothing: asserted above). What remains is discrete (bench_landmarks
+// --stability -v; the generator's worst): where fingers touch, the web below the contact is the
+// highest vertex of a section bin that holds both the palmar and the dorsal side at one height
+// (either side by micrometres: the thumb's web 20-30 mm, seeds 1059, 1115) and the first bin
+// where the seam's section thickens to the palm (16 mm, seed 90031); the choice between creases
+// (a lower maximum's prominence is only its dip until it swaps with the higher: 1-2.5 mm); the
+// webs as saddle vertices (0.5 mm steps, 0.1-0.4 mm at the MCPs); the number of profile bins;
+// the thumb's refitted axis (points gated by hard bounds); a closed scan's flat cap (its frame
+// turned 2.6 degrees on seed 1045).
+TEST_P(ExternalHand, DISABLED_Issue11_StableWithinTenthMmUnderJitter) {
+  const bench::StabilityReport& s = Stability(GetParam(), ctx());
   EXPECT_TRUE(s.base_ok) << s.base_error;
   EXPECT_EQ(s.refusals, 0);
   for (const auto& v : s.variants) {
