@@ -324,6 +324,47 @@ TEST_F(LandmarkStages, FingerProfilesGiveFiveProfilesWithBins) {
   }
 }
 
+// Five capped tubes along z; the thumb (finger 0) 11 mm in radius, wider than the lateral limit
+// its roots' 10 mm gap gives (9 mm), and its line started 6 mm beside its axis: every section of
+// its free part reaches the limit on that side. The refit still finds the tube's centre line
+// from the sections' other side (before: no section had a centre, and the line stayed off).
+TEST(LandmarkStageFingerProfiles, RefitFindsTheCentreOfAFingerWiderThanItsLateralLimit) {
+  std::vector<float> v;
+  std::array<uint32_t, 5> tips{};
+  std::array<std::array<uint32_t, 2>, 5> roots{};
+  std::array<dvec3, 5> bases{};
+  constexpr double kLength = 60.0, kOffset = 12.0;
+  auto add = [&](double x, double y, double z) {
+    v.insert(v.end(), {float(x), float(y), float(z)});
+    return static_cast<uint32_t>(v.size() / 3 - 1);
+  };
+  for (int f = 0; f < 5; ++f) {
+    const double cx = 40.0 * f, r = f == 0 ? 10.0 : 8.0;
+    for (double z = 0; z <= kLength + 1e-9; z += 0.5) {
+      for (int k = 0; k < 96; ++k) add(cx + r * std::cos(k * 3.75 * kDeg), r * std::sin(k * 3.75 * kDeg), z);
+    }
+    for (double el = 5; el < 90; el += 5) {  // the cap
+      const double ring = r * std::cos(el * kDeg), h = r * std::sin(el * kDeg);
+      for (int k = 0; k < 96; ++k) add(cx + ring * std::cos(k * 3.75 * kDeg), ring * std::sin(k * 3.75 * kDeg), kLength + h);
+    }
+    tips[f] = add(cx, 0, kLength + r);
+    const double bx = f == 0 ? cx + kOffset : cx;
+    roots[f] = {add(bx - 5, 0, 0), add(bx + 5, 0, 0)};
+    bases[f] = dvec3(bx, 0, 0);
+  }
+  StagePasses passes;
+  FingerProfilesOutput out;
+  const FingerProfilesJob job{v, v, glm::dmat4(1.0), tips, roots, bases, 0.6, &kDefault, &passes, &out};
+  ASSERT_TRUE(job.Validate());
+  job.Run();
+  for (int f = 0; f < 5; ++f) {
+    const ProfileAxis& ax = out.fingers[f].axis;
+    EXPECT_GT(ax.axis.z, 0.9995) << kFingerNames[f] << ": " << ax.axis.x << " " << ax.axis.y;
+    EXPECT_NEAR(out.bases[f].x, 40.0 * f, 1.0) << kFingerNames[f];
+    EXPECT_NEAR(out.bases[f].y, 0.0, 1.0) << kFingerNames[f];
+  }
+}
+
 TEST_F(LandmarkStages, JointsLieWithinTheTolerancesOfTheirSources) {
   const Chain& c = C();
   std::array<FingerProfile, 5> fingers = c.profiles.fingers;

@@ -103,8 +103,22 @@ void FingerProfilesJob::Run() const {
         const size_t c = f * bins + b;
         const double sb = ax.s_min + (b + 0.5) * ds, u = (st - sb) / std::max(st, 1.0);
         if (u < 0.08 || u > 0.6 || out.count[c] < 3) continue;  // the free part: no palm, no neighbour
-        if (out.w_max[c] > ax.w_limit - 0.3f || out.w_min[c] < -ax.w_limit + 0.3f) continue;  // clipped: no centre
-        pts.push_back(o + sb * a + 0.5 * double(out.t_max[c] + out.t_min[c]) * t + 0.5 * double(out.w_max[c] + out.w_min[c]) * w);
+        // A section that reaches the lateral limit has no centre, unless the limit is what cut it:
+        // a finger thicker than the limit is wide (a thumb wider than its roots' gap gives), seen
+        // from a root line that runs along its edge, still shows its other side, and a finger's
+        // section is about as wide as it is thick, so its centre lies half its thickness in from
+        // that side. There a side reaches the limit within about a vertex spacing (the last vertex
+        // inside lies up to an edge short of it). Where the limit is wider than the finger is
+        // thick, a section that reaches it is the finger and something beside it (a thumb laid
+        // along the palm): no centre, as on both sides.
+        const double half_thickness = 0.5 * double(out.t_max[c] - out.t_min[c]);
+        const float reach = half_thickness > ax.w_limit ? static_cast<float>(std::max(0.3, 1.5 * mean_edge)) : 0.3f;
+        const bool clipped_hi = out.w_max[c] > ax.w_limit - reach, clipped_lo = out.w_min[c] < -ax.w_limit + reach;
+        if ((clipped_hi || clipped_lo) && (clipped_hi == clipped_lo || half_thickness <= ax.w_limit)) continue;
+        const double w_centre = clipped_lo   ? double(out.w_max[c]) - half_thickness
+                                : clipped_hi ? double(out.w_min[c]) + half_thickness
+                                             : 0.5 * double(out.w_max[c] + out.w_min[c]);
+        pts.push_back(o + sb * a + 0.5 * double(out.t_max[c] + out.t_min[c]) * t + w_centre * w);
       }
       if (pts.size() < 10) continue;
       dvec3 mean(0.0);
