@@ -152,7 +152,7 @@ target_compile_definitions(gltf_web_test PRIVATE HANDRIG_WEB_DIR="${CMAKE_CURREN
 handrig_test(rig_skeleton_test SOURCES rig_skeleton_test.cpp LIBS handrig_rig handrig_synth)
 handrig_test(rig_weights_test SOURCES rig_weights_test.cpp LIBS handrig_rig handrig_synth)
 handrig_test(rig_deformation_test SOURCES rig_deformation_test.cpp rig_deformation.cpp LIBS handrig_rig handrig_synth)
-handrig_test(rig_simplify_test SOURCES rig_simplify_test.cpp LIBS handrig_rig handrig_synth)
+handrig_test(rig_simplify_test SOURCES rig_simplify_test.cpp rig_deformation.cpp LIBS handrig_rig handrig_synth)
 handrig_test(rig_model_test SOURCES rig_model_test.cpp LIBS handrig_rig handrig_synth)
 
 # Offscreen renderer and the paper's figures.

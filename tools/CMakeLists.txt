@@ -40,6 +40,9 @@ if(HANDRIG_BUILD_BENCHMARKS)
   # The rig's stages on generated hands: skin weights GPU vs CPU reference, playback simplification.
   add_executable(bench_rig bench/bench_rig.cpp)
   target_link_libraries(bench_rig PRIVATE handrig_rig handrig_synth CLI11::CLI11)
+  # The playback simplification on a rigged model: stage timings and quality against the full mesh.
+  add_executable(bench_simplify bench/bench_simplify.cpp)
+  target_link_libraries(bench_simplify PRIVATE handrig_rig handrig_io_gltf CLI11::CLI11)
   # handrig batch: pipelined against sequential on the same generated scans.
   add_executable(bench_batch bench/bench_batch.cpp)
   target_link_libraries(bench_batch PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -9,6 +9,7 @@ add_library(handrig_rig STATIC
   skinning.cpp
   hand_model.cpp
   simplify.cpp
+  surface_deviation.cpp
   rig.cpp)
 target_include_directories(handrig_rig PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(handrig_rig PUBLIC handrig_compute handrig_kinematics handrig_engine handrig_shaders glm::glm Threads::Threads

@@ -94,8 +94,11 @@ io::HandModel FinishPlaybackModel(RiggedHand& rigged, SimplifyReport* report) {
   SimplifiedTriangles triangles = rigged.playback_triangles.get();
   const auto t0 = Clock::now();
   const double simplify_ms = triangles.ms;
+  rigged.simplify_sloppy_ms = triangles.sloppy_ms;
+  rigged.simplify_pass_ms = triangles.pass_ms;
   io::HandModel playback = PlaybackOf(rigged.model, SkinnedCopy(rigged.model.mesh, std::move(triangles), report));
-  rigged.simplify_ms = simplify_ms + Ms(t0);  // its own time, not the wait
+  rigged.simplify_copy_ms = Ms(t0);
+  rigged.simplify_ms = simplify_ms + rigged.simplify_copy_ms;  // its own time, not the wait
   return playback;
 }
 

@@ -38,6 +38,8 @@ struct RiggedHand {
   SimplifyReport playback_report;
   SkinWeightsStats weights;
   double skeleton_ms = 0, graph_ms = 0, weights_ms = 0, model_ms = 0, simplify_ms = 0;  // wall clock (simplify: its thread's)
+  double simplify_sloppy_ms = 0, simplify_copy_ms = 0;  // of simplify_ms: the clustering pre-pass, the skin carried over
+  std::vector<double> simplify_pass_ms;                 // and each meshopt_simplify run
 };
 
 // ctx == nullptr runs the CPU reference of the skin weights. Throws RigError (bad landmarks or

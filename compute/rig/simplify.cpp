@@ -26,7 +26,7 @@ void CheckSkinnedMesh(const io::ModelMesh& full) {
 }  // namespace
 
 SimplifiedTriangles SimplifyTriangles(std::span<const float> positions, std::span<const uint32_t> indices,
-                                      size_t target_vertices, size_t sloppy_above_triangles) {
+                                      size_t target_vertices, const SimplifyOptions& options) {
   const size_t n = positions.size() / 3;
   if (positions.size() % 3 != 0 || indices.size() % 3 != 0) {
     throw RigError("simplify: positions or indices are not whole vertices and triangles");
@@ -53,8 +53,9 @@ SimplifiedTriangles SimplifyTriangles(std::span<const float> positions, std::spa
   std::vector<uint32_t> base_to_full;     // base vertex -> full vertex
   double sloppy_error = 0.0;
   const size_t target_triangles = target_vertices * 2;
-  if (triangle_count > sloppy_above_triangles && triangle_count > 4 * target_triangles) {
-    const size_t keep = std::max(sloppy_above_triangles / 2, 4 * target_triangles);
+  const size_t multiple_triangles = static_cast<size_t>(options.sloppy_multiple * static_cast<double>(target_triangles));
+  if (triangle_count > options.sloppy_above_triangles && triangle_count > multiple_triangles) {
+    const size_t keep = std::max(options.sloppy_min_triangles, multiple_triangles);
     base_indices.resize(indices.size());
     float e = 0.0f;
     const size_t kept = meshopt_simplifySloppy(base_indices.data(), indices.data(), indices.size(),
@@ -76,6 +77,7 @@ SimplifiedTriangles SimplifyTriangles(std::span<const float> positions, std::spa
     } else {
       base_indices.clear();
     }
+    rep.sloppy_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   }
   const std::span<const uint32_t> in_indices = base_indices.empty() ? indices : std::span<const uint32_t>(base_indices);
   const std::span<const float> in_positions = base_positions.empty() ? positions : std::span<const float>(base_positions);
@@ -89,6 +91,7 @@ SimplifiedTriangles SimplifyTriangles(std::span<const float> positions, std::spa
   std::vector<uint8_t> seen(in_n);
   for (int pass = 0; pass < 3; ++pass) {
     // target_error 1 (the whole extent): the vertex count decides, not an error bound.
+    const auto p0 = std::chrono::steady_clock::now();
     count = meshopt_simplify(out.data(), in_indices.data(), in_indices.size(), in_positions.data(), in_n,
                              3 * sizeof(float), target_indices, 1.0f, 0, &error);
     std::fill(seen.begin(), seen.end(), 0);
@@ -98,6 +101,7 @@ SimplifiedTriangles SimplifyTriangles(std::span<const float> positions, std::spa
       seen[out[i]] = 1;
     }
     rep.passes = pass + 1;
+    rep.pass_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - p0).count());
     const double ratio = static_cast<double>(used) / static_cast<double>(target_vertices);
     // Too many vertices: aim lower. Too few (a clustered or open mesh has more triangles per
     // vertex): aim higher, unless nothing more is left to keep.
@@ -206,9 +210,9 @@ io::ModelMesh SkinnedCopy(const io::ModelMesh& full, SimplifiedTriangles triangl
 }
 
 io::ModelMesh SimplifySkinnedMesh(const io::ModelMesh& full, size_t target_vertices, SimplifyReport* report,
-                                  size_t sloppy_above_triangles) {
+                                  const SimplifyOptions& options) {
   CheckSkinnedMesh(full);
-  return SkinnedCopy(full, SimplifyTriangles(full.positions, full.indices, target_vertices, sloppy_above_triangles), report);
+  return SkinnedCopy(full, SimplifyTriangles(full.positions, full.indices, target_vertices, options), report);
 }
 
 }  // namespace handrig

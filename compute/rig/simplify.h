@@ -25,14 +25,21 @@ struct SimplifyReport {
   std::vector<uint32_t> source_vertex;  // per simplified vertex: its index in the full mesh
 };
 
-// Aims at target_vertices (within a few percent; fewer when the topology allows no more
-// collapses). A target at or above the full count returns the mesh unchanged. A mesh of more than
-// sloppy_above_triangles (and four times the target's) is first clustered down to four times the
-// target's (at least half of sloppy_above_triangles), then simplified. Throws RigError on
-// inconsistent arrays or a target below 4.
+// How a large mesh is thinned before the collapses: a mesh of more than sloppy_above_triangles
+// (and sloppy_multiple times the target's) is first clustered down to sloppy_multiple times the
+// target's triangles (at least sloppy_min_triangles), then simplified.
 inline constexpr size_t kSloppyAboveTriangles = 1'000'000;
+struct SimplifyOptions {
+  size_t sloppy_above_triangles = kSloppyAboveTriangles;  // larger meshes are clustered first
+  double sloppy_multiple = 4.0;                           // to this many times the target's triangles
+  size_t sloppy_min_triangles = kSloppyAboveTriangles / 2;  // but to no fewer than these
+};
+
+// Aims at target_vertices (within a few percent; fewer when the topology allows no more
+// collapses). A target at or above the full count returns the mesh unchanged. Throws RigError on
+// inconsistent arrays or a target below 4.
 io::ModelMesh SimplifySkinnedMesh(const io::ModelMesh& full, size_t target_vertices, SimplifyReport* report = nullptr,
-                                  size_t sloppy_above_triangles = kSloppyAboveTriangles);
+                                  const SimplifyOptions& options = {});
 
 // SimplifySkinnedMesh in two halves, so that the costly one, which needs only the surface, can
 // run before the skin exists (RigHand runs it beside the vertex graph and the skin weights).
@@ -44,9 +51,11 @@ struct SimplifiedTriangles {
   int passes = 0;
   size_t dropped_triangles = 0, sloppy_triangles = 0;
   double ms = 0.0;                // wall time SimplifyTriangles took
+  double sloppy_ms = 0.0;         // of which the clustering pre-pass (with its compaction)
+  std::vector<double> pass_ms;    // and each meshopt_simplify run
 };
 SimplifiedTriangles SimplifyTriangles(std::span<const float> positions, std::span<const uint32_t> indices,
-                                      size_t target_vertices, size_t sloppy_above_triangles = kSloppyAboveTriangles);
+                                      size_t target_vertices, const SimplifyOptions& options = {});
 // The simplified skinned mesh of `full`, whose positions and indices `triangles` came from.
 io::ModelMesh SkinnedCopy(const io::ModelMesh& full, SimplifiedTriangles triangles, SimplifyReport* report = nullptr);
 

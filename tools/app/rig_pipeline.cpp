@@ -195,12 +195,19 @@ RigResult FinishScan(const LoadedScan& scan, const RigRequest& request, RigWork 
     if (model_error) std::rethrow_exception(model_error);
     if (playback_error) std::rethrow_exception(playback_error);
     const double simplify_ms = work.rigged->simplify_ms;
+    const double simplify_sloppy_ms = work.rigged->simplify_sloppy_ms, simplify_copy_ms = work.rigged->simplify_copy_ms;
+    const std::vector<double> simplify_pass_ms = work.rigged->simplify_pass_ms;
     work.rigged.reset();  // the rig's arrays are no longer needed (a 5M-vertex rig is large)
     result.timings_ms["encode_model"] = Ms(t0);
     if (request.target_vertices > 0) {
       // The simplification's own time (from the rig on), and how long the encode stage's second
       // thread still waited for the playback copy (the simplification's rest, the skin carried over).
       result.timings_ms["rig_simplify"] = simplify_ms;
+      // Of which: the clustering pre-pass (large scans), each meshopt_simplify run, the skin carried over.
+      if (simplify_sloppy_ms > 0) result.timings_ms["rig_simplify_sloppy"] = simplify_sloppy_ms;
+      for (size_t i = 0; i < simplify_pass_ms.size(); ++i)
+        result.timings_ms["rig_simplify_pass" + std::to_string(i + 1)] = simplify_pass_ms[i];
+      result.timings_ms["rig_simplify_copy"] = simplify_copy_ms;
       result.timings_ms["wait_playback"] = simplify_wait_ms;
       result.timings_ms["encode_playback"] = playback_encode_ms;
     }
