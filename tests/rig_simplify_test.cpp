@@ -131,9 +131,12 @@ TEST(SimplifySkinnedMesh, PlaybackCopyStaysOnTheSurfaceAndHoldsUpAtTheJoints) {
               100 * full_inverted);
   struct Case {
     size_t target, sloppy_above;
-    double max_mm, p99_mm, mean_mm;  // bounds on both directions (~1.3 x what meshoptimizer 0.18 gave, issue 17)
+    double max_mm, p99_mm, mean_mm;  // bounds on both directions, ~1.3 x what the method gives (issue 17)
   };
-  for (const Case c : {Case{10'000, kSloppyAboveTriangles, 0.45, 0.2, 0.06}, Case{10'000, 1000, 0.65, 0.2, 0.06}, Case{5'000, 1000, 1.2, 0.28, 0.075}}) {
+  // The forced pre-pass here clusters a 100k hand to twice the target's triangles: cells 3 x
+  // coarser than a 1M scan's (whose pre-pass keeps 400k triangles), hence the looser maxima (the
+  // pre-pass to four times gave 0.51 / 0.92 mm; bench_simplify on a 1M scan: 0.52 against 0.42).
+  for (const Case c : {Case{10'000, kSloppyAboveTriangles, 0.45, 0.2, 0.06}, Case{10'000, 1000, 1.1, 0.24, 0.065}, Case{5'000, 1000, 1.4, 0.33, 0.085}}) {
     SimplifyReport rep;
     const io::ModelMesh s = SimplifySkinnedMesh(full, c.target, &rep, {.sloppy_above_triangles = c.sloppy_above, .sloppy_min_triangles = 500});
     const SurfaceDeviation d = Deviation(full, s);

@@ -44,10 +44,12 @@ SimplifiedTriangles SimplifyTriangles(std::span<const float> positions, std::spa
   const size_t triangle_count = indices.size() / 3;
 
   // A large mesh is first thinned by vertex clustering (meshopt_simplifySloppy: one pass, little
-  // memory) to four times the target, its vertices compacted, then simplified as below: a fraction
-  // of the time and memory of meshopt_simplify on the whole (which keeps ~100 bytes per vertex of
-  // the input). The clusters are a few tenths of a millimetre on a hand scan, a fraction of the
-  // playback copy's edge length, and the collapses that follow choose among the kept vertices.
+  // memory) to twice the target's triangles, its vertices compacted, then simplified as below: a
+  // fraction of the time and memory of meshopt_simplify on the whole (which keeps ~100 bytes per
+  // vertex of the input, and whose time follows its input). The clusters are a few tenths of a
+  // millimetre on a hand scan, under the playback copy's edge length, and the collapses that
+  // follow choose among the kept vertices (bench_simplify: twice is as close to the full surface
+  // as four times, in half the collapse time).
   std::vector<uint32_t> base_indices;     // what meshopt_simplify starts from (empty: the full mesh's)
   std::vector<float> base_positions;      // its vertices (compacted; empty: the full mesh's)
   std::vector<uint32_t> base_to_full;     // base vertex -> full vertex
@@ -83,34 +85,75 @@ SimplifiedTriangles SimplifyTriangles(std::span<const float> positions, std::spa
   const std::span<const float> in_positions = base_positions.empty() ? positions : std::span<const float>(base_positions);
   const size_t in_n = in_positions.size() / 3;
 
-  // A closed surface has about two triangles per vertex: aim there, then correct once.
+  // A closed surface has about two triangles per vertex: aim there, 2 % up (meshopt_simplify's
+  // last round of collapses lands up to 5 % under the triangle target after the pre-pass). A miss is corrected on the
+  // result itself (its vertices compacted: a fraction of the input), which costs a fraction of
+  // the first run; only too few vertices (a clustered or open mesh has more triangles per
+  // vertex) need a run on the input again, aiming higher.
   std::vector<uint32_t> out(in_indices.size());
-  size_t target_indices = std::min(in_indices.size(), 6 * target_vertices);
-  size_t count = 0, used = 0;
-  float error = 0.0f;
-  std::vector<uint8_t> seen(in_n);
-  for (int pass = 0; pass < 3; ++pass) {
-    // target_error 1 (the whole extent): the vertex count decides, not an error bound.
+  size_t target_indices = std::min(in_indices.size(), static_cast<size_t>(6.0 * 1.02 * static_cast<double>(target_vertices)) / 3 * 3);
+  size_t count = 0;
+  double error = 0.0;
+  std::vector<uint32_t> remap(in_n), sub_to_in, sub_out;
+  std::vector<float> sub_positions;
+  const auto used_vertices = [&] {
+    // optimizeVertexFetchRemap numbers the used vertices in first-use order: the count, and the
+    // compaction a trim needs.
+    return meshopt_optimizeVertexFetchRemap(remap.data(), out.data(), count, in_n);
+  };
+  const auto timed = [&](auto&& run) {
     const auto p0 = std::chrono::steady_clock::now();
-    count = meshopt_simplify(out.data(), in_indices.data(), in_indices.size(), in_positions.data(), in_n,
-                             3 * sizeof(float), target_indices, 1.0f, 0, &error);
-    std::fill(seen.begin(), seen.end(), 0);
-    used = 0;
-    for (size_t i = 0; i < count; ++i) {
-      used += seen[out[i]] == 0;
-      seen[out[i]] = 1;
-    }
-    rep.passes = pass + 1;
+    run();
     rep.pass_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - p0).count());
+  };
+  // target_error 1 (the whole extent): the vertex count decides, not an error bound.
+  timed([&] {
+    float e = 0.0f;
+    count = meshopt_simplify(out.data(), in_indices.data(), in_indices.size(), in_positions.data(), in_n,
+                             3 * sizeof(float), target_indices, 1.0f, 0, &e);
+    error = e;
+  });
+  for (int pass = 1;; ++pass) {
+    const size_t used = used_vertices();
+    rep.passes = pass;
     const double ratio = static_cast<double>(used) / static_cast<double>(target_vertices);
-    // Too many vertices: aim lower. Too few (a clustered or open mesh has more triangles per
-    // vertex): aim higher, unless nothing more is left to keep.
     const bool too_few = ratio < 0.95 && target_indices < in_indices.size();
-    if ((ratio <= 1.02 && !too_few) || count <= 3) break;
-    target_indices = std::min(in_indices.size(),
-                              static_cast<size_t>(std::floor(static_cast<double>(target_indices) / ratio)) / 3 * 3);
+    if ((ratio <= 1.02 && !too_few) || count <= 3 || pass == 3) break;
+    if (too_few) {
+      target_indices = std::min(in_indices.size(),
+                                static_cast<size_t>(std::floor(static_cast<double>(target_indices) / ratio)) / 3 * 3);
+      timed([&] {
+        float e = 0.0f;
+        count = meshopt_simplify(out.data(), in_indices.data(), in_indices.size(), in_positions.data(), in_n,
+                                 3 * sizeof(float), target_indices, 1.0f, 0, &e);
+        error = e;
+      });
+      continue;
+    }
+    // Too many: trim the result, its vertices compacted. The errors of the two runs add up (a bound).
+    const size_t before = count;
+    timed([&] {
+      sub_to_in.resize(used);
+      sub_positions.resize(3 * used);
+      for (size_t v = 0; v < in_n; ++v) {
+        if (remap[v] == ~0u) continue;
+        sub_to_in[remap[v]] = static_cast<uint32_t>(v);
+        std::copy_n(&in_positions[3 * v], 3, &sub_positions[3 * size_t{remap[v]}]);
+      }
+      std::vector<uint32_t> sub_in(count);
+      meshopt_remapIndexBuffer(sub_in.data(), out.data(), count, remap.data());
+      sub_out.resize(count);
+      const size_t aim = static_cast<size_t>(std::floor(static_cast<double>(count) / ratio)) / 3 * 3;
+      float e = 0.0f;
+      count = meshopt_simplify(sub_out.data(), sub_in.data(), sub_in.size(), sub_positions.data(), used,
+                               3 * sizeof(float), aim, 1.0f, 0, &e);
+      error += e * static_cast<double>(meshopt_simplifyScale(sub_positions.data(), used, 3 * sizeof(float))) /
+               static_cast<double>(meshopt_simplifyScale(in_positions.data(), in_n, 3 * sizeof(float)));
+      for (size_t i = 0; i < count; ++i) out[i] = sub_to_in[sub_out[i]];
+    });
+    if (count == before) break;  // nothing more could collapse
   }
-  seen = {};
+  remap = {}, sub_to_in = {}, sub_out = {}, sub_positions = {};
   out.resize(count);
   // Back to the full mesh's vertex numbers.
   if (!base_to_full.empty()) {

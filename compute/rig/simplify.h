@@ -18,7 +18,7 @@ struct SimplifyReport {
   size_t vertices = 0;                // vertices of the simplified mesh
   size_t triangles = 0;               // its triangles
   double error = 0.0;                 // meshoptimizer's geometric error, in the mesh's units
-  int passes = 0;                     // simplification runs needed to land near the target
+  int passes = 0;                     // simplification runs needed to land near the target (a trim of the result counts)
   size_t normals_from_full = 0;       // vertices whose normal came from the full mesh (see above)
   size_t dropped_triangles = 0;       // back-to-back pairs (what small closed pieces collapse into), removed
   size_t sloppy_triangles = 0;        // triangles after the clustering pre-pass (0: none ran)
@@ -31,8 +31,8 @@ struct SimplifyReport {
 inline constexpr size_t kSloppyAboveTriangles = 1'000'000;
 struct SimplifyOptions {
   size_t sloppy_above_triangles = kSloppyAboveTriangles;  // larger meshes are clustered first
-  double sloppy_multiple = 4.0;                           // to this many times the target's triangles
-  size_t sloppy_min_triangles = kSloppyAboveTriangles / 2;  // but to no fewer than these
+  double sloppy_multiple = 2.0;                           // to this many times the target's triangles
+  size_t sloppy_min_triangles = 400'000;                  // but to no fewer (clusters under ~0.5 mm on a hand)
 };
 
 // Aims at target_vertices (within a few percent; fewer when the topology allows no more
