@@ -185,6 +185,15 @@ TEST(SurfaceDeviationJob, MeasuresDistanceAndFlips) {
   degenerate.indices[1] = degenerate.indices[0];
   EXPECT_EQ(Deviation(full, degenerate).degenerate, 1u);
   EXPECT_THROW(SurfaceDeviationJob{}.Run(), std::invalid_argument);
+  SurfaceDeviation out;
+  SurfaceDeviationJob bad{full.positions, full.indices, degenerate.positions, degenerate.indices, &out};
+  EXPECT_TRUE(bad.Validate());
+  std::vector<uint32_t> past = degenerate.indices;
+  past[4] = static_cast<uint32_t>(degenerate.positions.size() / 3);
+  bad.copy_indices = past;
+  EXPECT_EQ(bad.Validate().why, "copy indices: one past the vertex count");
+  bad.result = nullptr;
+  EXPECT_EQ(bad.Validate().why, "result: not set");
 }
 
 TEST(SimplifySkinnedMesh, PlaybackMeshSkinsLikeTheFullMesh) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -13,10 +14,13 @@ namespace handrig {
 
 namespace {
 
-bool ValidMesh(std::span<const float> p, std::span<const uint32_t> idx) {
-  if (p.empty() || idx.empty() || p.size() % 3 != 0 || idx.size() % 3 != 0) return false;
+// Empty where the mesh is whole (xyz per vertex, three indices per triangle, all in range).
+std::string MeshProblem(std::span<const float> p, std::span<const uint32_t> idx, const char* name) {
+  if (p.empty() || p.size() % 3 != 0) return std::string(name) + " positions: empty or not xyz per vertex";
+  if (idx.empty() || idx.size() % 3 != 0) return std::string(name) + " indices: empty or not three per triangle";
   const size_t n = p.size() / 3;
-  return std::all_of(idx.begin(), idx.end(), [n](uint32_t i) { return i < n; });
+  if (!std::all_of(idx.begin(), idx.end(), [n](uint32_t i) { return i < n; })) return std::string(name) + " indices: one past the vertex count";
+  return {};
 }
 
 glm::dvec3 Vertex(std::span<const float> p, uint32_t i) { return {p[3 * size_t{i}], p[3 * size_t{i} + 1], p[3 * size_t{i} + 2]}; }
@@ -171,12 +175,14 @@ Stats Summarise(std::vector<double> d) {
 
 }  // namespace
 
-bool SurfaceDeviationJob::Validate() const {
-  return result != nullptr && ValidMesh(full_positions, full_indices) && ValidMesh(copy_positions, copy_indices);
+JobCheck SurfaceDeviationJob::Validate() const {
+  if (!result) return {"result: not set"};
+  if (std::string why = MeshProblem(full_positions, full_indices, "full"); !why.empty()) return {why};
+  return {MeshProblem(copy_positions, copy_indices, "copy")};
 }
 
 void SurfaceDeviationJob::Run(unsigned threads) const {
-  if (!Validate()) throw std::invalid_argument("SurfaceDeviationJob: invalid meshes or no result");
+  if (const JobCheck check = Validate(); !check) throw std::invalid_argument("SurfaceDeviationJob: " + check.why);
   SurfaceDeviation r;
   const size_t ct = copy_indices.size() / 3;
   r.copy_triangles = ct;

@@ -9,6 +9,8 @@
 #include <cstdint>
 #include <span>
 
+#include "core/job_check.h"
+
 namespace handrig {
 
 struct SurfaceDeviation {
@@ -26,7 +28,7 @@ struct SurfaceDeviationJob {
   std::span<const uint32_t> copy_indices;  // its triangles
   SurfaceDeviation* result = nullptr;      // out
 
-  bool Validate() const;  // whole vertices and triangles, indices in range, both meshes non-empty, result set
+  JobCheck Validate() const;  // whole vertices and triangles, indices in range, both meshes non-empty, result set
   void Run(unsigned threads = 0) const;  // throws std::invalid_argument where Validate fails
 };
 
