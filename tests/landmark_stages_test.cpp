@@ -635,16 +635,18 @@ std::vector<float> FusedFingersOnAPalm(double gap_mm = 0.0) {
   return p;
 }
 
-TEST(ContactWeb, FusedFingersHaveTheirWebWhereTheSeamMeetsThePalm) {
-  const std::vector<float> framed = FusedFingersOnAPalm(0.0);
-  const size_t n = framed.size() / 3;
-  auto nearest = [&](const dvec3& q) {
-    uint32_t best = 0;
-    for (uint32_t i = 0; i < n; ++i) {
-      if (glm::length(Framed(framed, i) - q) < glm::length(Framed(framed, best) - q)) best = i;
-    }
-    return best;
-  };
+// The vertex of `framed` nearest q.
+uint32_t NearestPoint(std::span<const float> framed, const dvec3& q) {
+  uint32_t best = 0;
+  for (uint32_t i = 0; i < framed.size() / 3; ++i) {
+    if (glm::length(Framed(framed, i) - q) < glm::length(Framed(framed, best) - q)) best = i;
+  }
+  return best;
+}
+
+// The contact query for FusedFingersOnAPalm's two fingers (positions 1 and 2 of the row).
+ContactWebQuery FusedFingersQuery(std::span<const float> framed) {
+  auto nearest = [&](const dvec3& q) { return NearestPoint(framed, q); };
   ContactWebQuery q;
   q.tips = {nearest({-30, 0, 100}), nearest({-7.5, 0, 148}), nearest({7.5, 0, 148}), nearest({30, 0, 100}),
             nearest({40, 0, 50})};
@@ -654,6 +656,13 @@ TEST(ContactWeb, FusedFingersHaveTheirWebWhereTheSeamMeetsThePalm) {
   q.origin = dvec3(0, 0, -60);
   q.hand_scale_mm = 200;
   q.band_mm = 0.5;
+  return q;
+}
+
+TEST(ContactWeb, FusedFingersHaveTheirWebWhereTheSeamMeetsThePalm) {
+  const std::vector<float> framed = FusedFingersOnAPalm(0.0);
+  const size_t n = framed.size() / 3;
+  const ContactWebQuery q = FusedFingersQuery(framed);
   const uint32_t web = WebBelowContact(framed, q);
   ASSERT_NE(web, UINT32_MAX);
   const dvec3 w = Framed(framed, web);
@@ -666,13 +675,7 @@ TEST(ContactWeb, FusedFingersHaveTheirWebWhereTheSeamMeetsThePalm) {
     if (framed[3 * i + 2] > 60.5f) no_palm.insert(no_palm.end(), framed.begin() + 3 * i, framed.begin() + 3 * i + 3);
   }
   ContactWebQuery q2 = q;
-  auto nearest2 = [&](const dvec3& t) {
-    uint32_t best = 0;
-    for (uint32_t i = 0; i < no_palm.size() / 3; ++i) {
-      if (glm::length(Framed(no_palm, i) - t) < glm::length(Framed(no_palm, best) - t)) best = i;
-    }
-    return best;
-  };
+  auto nearest2 = [&](const dvec3& t) { return NearestPoint(no_palm, t); };
   q2.tips = {nearest2({-7.5, 0, 70}), nearest2({-7.5, 0, 148}), nearest2({7.5, 0, 148}), nearest2({7.5, 0, 70}),
              nearest2({0, 0, 100})};
   q2.contact = nearest2({0, 0, 139.5});
@@ -703,22 +706,7 @@ TEST(ContactWeb, TheWebDoesNotFollowTheVertexOrder) {
       std::copy_n(framed.begin() + 3 * from, 3, permuted.begin() + 3 * i);
       new_index[from] = static_cast<uint32_t>(i);
     }
-    auto nearest = [&](const dvec3& q) {
-      uint32_t best = 0;
-      for (uint32_t i = 0; i < n; ++i) {
-        if (glm::length(Framed(framed, i) - q) < glm::length(Framed(framed, best) - q)) best = i;
-      }
-      return best;
-    };
-    ContactWebQuery q;
-    q.tips = {nearest({-30, 0, 100}), nearest({-7.5, 0, 148}), nearest({7.5, 0, 148}), nearest({30, 0, 100}),
-              nearest({40, 0, 50})};
-    q.a = 1;
-    q.b = 2;
-    q.contact = nearest({0, 0, 139.5});
-    q.origin = dvec3(0, 0, -60);
-    q.hand_scale_mm = 200;
-    q.band_mm = 0.5;
+    const ContactWebQuery q = FusedFingersQuery(framed);
     ContactWebQuery qp = q;
     for (int g = 0; g < 5; ++g) qp.tips[g] = new_index[q.tips[g]];
     qp.contact = new_index[q.contact];

@@ -99,9 +99,8 @@ class TriangleGrid {
             const size_t cell = Index(x, y, z);
             for (size_t k = start_[cell]; k < start_[cell + 1]; ++k) {
               const uint32_t t = items_[k];
-              const glm::dvec3 a = Vertex(p_, idx_[3 * size_t{t}]), b = Vertex(p_, idx_[3 * size_t{t} + 1]),
-                               cc = Vertex(p_, idx_[3 * size_t{t} + 2]);
-              const glm::dvec3 d = ClosestOnTriangle(q, a, b, cc) - q;
+              const Corners tri = CornersOf(t);
+              const glm::dvec3 d = ClosestOnTriangle(q, tri.a, tri.b, tri.c) - q;
               const double d2 = glm::dot(d, d);
               if (d2 < best) best = d2, best_t = t;
             }
@@ -126,22 +125,26 @@ class TriangleGrid {
           const size_t cell = Index(x, y, z);
           for (size_t k = start_[cell]; k < start_[cell + 1]; ++k) {
             const uint32_t t = items_[k];
-            const glm::dvec3 a = Vertex(p_, idx_[3 * size_t{t}]), b = Vertex(p_, idx_[3 * size_t{t} + 1]),
-                             cc = Vertex(p_, idx_[3 * size_t{t} + 2]);
-            const glm::dvec3 d = ClosestOnTriangle(q, a, b, cc) - q;
-            if (glm::dot(d, d) <= radius * radius) sum += glm::cross(b - a, cc - a);
+            const Corners tri = CornersOf(t);
+            const glm::dvec3 d = ClosestOnTriangle(q, tri.a, tri.b, tri.c) - q;
+            if (glm::dot(d, d) <= radius * radius) sum += glm::cross(tri.b - tri.a, tri.c - tri.a);
           }
         }
     return sum;
   }
 
   glm::dvec3 Normal(uint32_t t) const {
-    const glm::dvec3 a = Vertex(p_, idx_[3 * size_t{t}]), b = Vertex(p_, idx_[3 * size_t{t} + 1]),
-                     c = Vertex(p_, idx_[3 * size_t{t} + 2]);
-    return glm::cross(b - a, c - a);
+    const Corners k = CornersOf(t);
+    return glm::cross(k.b - k.a, k.c - k.a);
   }
 
  private:
+  struct Corners {
+    glm::dvec3 a, b, c;
+  };
+  Corners CornersOf(uint32_t t) const {
+    return {Vertex(p_, idx_[3 * size_t{t}]), Vertex(p_, idx_[3 * size_t{t} + 1]), Vertex(p_, idx_[3 * size_t{t} + 2])};
+  }
   glm::ivec3 Cell(const glm::dvec3& q) const {
     glm::ivec3 c;
     for (int k = 0; k < 3; ++k) c[k] = std::clamp(static_cast<int>(std::floor((q[k] - lo_[k]) / h_)), 0, dims_[k] - 1);
