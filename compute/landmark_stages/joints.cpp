@@ -68,9 +68,24 @@ void MoveMcpsInside(std::span<const float> framed, std::span<const uint32_t> ind
   const size_t tris = indices.size() / 3;
   const unsigned threads = ResolveThreads(0);
   std::vector<std::array<std::vector<double>, 5>> found(threads);  // per thread (sorted below: no order dependence)
+  // The box around the five points: a triangle whose x or z range misses it misses every one of
+  // them, and nearly all do (the MCPs lie on one knuckle line). Tested in float on the stored
+  // coordinates: a float's conversion to double is exact, so the same triangles pass.
+  double qx_lo = 1e300, qx_hi = -1e300, qz_lo = 1e300, qz_hi = -1e300;
+  for (const dvec3* q : joint) {
+    qx_lo = std::min(qx_lo, q->x), qx_hi = std::max(qx_hi, q->x);
+    qz_lo = std::min(qz_lo, q->z), qz_hi = std::max(qz_hi, q->z);
+    if (!std::isfinite(q->x) || !std::isfinite(q->z)) qx_lo = qz_lo = -1e300, qx_hi = qz_hi = 1e300;  // no box: test all
+  }
+  const float* const fp = framed.data();
   ParallelFor(tris, threads, [&](size_t tb, size_t te, unsigned ti) {
     for (size_t t = tb; t < te; ++t) {
-      const dvec3 p0 = P(indices[3 * t]), p1 = P(indices[3 * t + 1]), p2 = P(indices[3 * t + 2]);
+      const uint32_t i0 = indices[3 * t], i1 = indices[3 * t + 1], i2 = indices[3 * t + 2];
+      const float fz0 = fp[3 * i0 + 2], fz1 = fp[3 * i1 + 2], fz2 = fp[3 * i2 + 2];
+      if (std::max({fz0, fz1, fz2}) < qz_lo || std::min({fz0, fz1, fz2}) > qz_hi) continue;
+      const float fx0 = fp[3 * i0], fx1 = fp[3 * i1], fx2 = fp[3 * i2];
+      if (std::max({fx0, fx1, fx2}) < qx_lo || std::min({fx0, fx1, fx2}) > qx_hi) continue;
+      const dvec3 p0 = P(i0), p1 = P(i1), p2 = P(i2);
       const double xlo = std::min({p0.x, p1.x, p2.x}), xhi = std::max({p0.x, p1.x, p2.x});
       const double zlo = std::min({p0.z, p1.z, p2.z}), zhi = std::max({p0.z, p1.z, p2.z});
       for (int f = 0; f < 5; ++f) {

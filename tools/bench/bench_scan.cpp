@@ -1,6 +1,7 @@
 // Scan to model against Draco alone (issue 17's table): `handrig rig` as a user runs it, and
 // Debian's `draco_encoder -cl 7 -qp 14` on the same PLY, interleaved in the same run, each a
-// process of its own: wall time (median) and peak RSS (wait4's ru_maxrss), the rig's stage times
+// process of its own: wall time and CPU time (user + system, all threads; medians) and peak RSS
+// (wait4's ru_maxrss and ru_utime + ru_stime), the rig's stage times
 // from its report, and the model's size against draco_encoder's for positions + normals.
 //   bench_scan [--sizes 1,5] [--repeat 3] [--target-vertices 100000] [--keep DIR] [--baseline-handrig BIN]
 // --baseline-handrig adds the landmarks and both `rig -o` rows of another handrig binary (an earlier
@@ -41,6 +42,7 @@ namespace {
 struct ProcessRun {
   double wall_s = 0;    // spawn to exit
   double peak_mb = 0;   // ru_maxrss of the child
+  double cpu_s = 0;     // user + system time of the child and its threads
   int status = -1;      // exit status (-1: killed or not started)
 };
 
@@ -66,6 +68,8 @@ ProcessRun Run(const std::vector<std::string>& args, bool verbose) {
   if (wait4(pid, &status, 0, &usage) != pid) return r;
   r.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
   r.peak_mb = static_cast<double>(usage.ru_maxrss) / 1024.0;
+  const auto seconds = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); };
+  r.cpu_s = seconds(usage.ru_utime) + seconds(usage.ru_stime);
   r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return r;
 }
@@ -84,11 +88,12 @@ void WritePlyWithNormals(const fs::path& path, const handrig::io::Mesh& mesh) {
 }
 
 struct Cell {
-  std::vector<double> wall, peak;
+  std::vector<double> wall, peak, cpu;
   json report;  // the last run's report (handrig's commands)
   void Add(const ProcessRun& r) {
     wall.push_back(r.wall_s);
     peak.push_back(r.peak_mb);
+    cpu.push_back(r.cpu_s);
   }
 };
 
@@ -113,8 +118,8 @@ int main(int argc, char** argv) {
 
   const fs::path dir = keep.empty() ? fs::temp_directory_path() / ("handrig-bench-scan-" + std::to_string(getpid())) : fs::path(keep);
   fs::create_directories(dir);
-  std::printf("| scan | work | handrig median s | peak RSS MB | draco_encoder median s | its peak MB | ratio |\n");
-  std::printf("|---|---|---:|---:|---:|---:|---:|\n");
+  std::printf("| scan | work | handrig median s | peak RSS MB | draco_encoder median s | its peak MB | ratio | CPU s (user+sys): handrig / draco_encoder |\n");
+  std::printf("|---|---|---:|---:|---:|---:|---:|---:|\n");
   std::ostringstream stages, files;
   for (const double millions : sizes) {
     const auto vertices = static_cast<size_t>(millions * 1e6);
@@ -184,8 +189,8 @@ int main(int argc, char** argv) {
     }
     const double draco_s = Median(cells["draco"].wall), draco_mb = Median(cells["draco"].peak);
     const auto row = [&](const char* work, const Cell& c) {
-      std::printf("| %s | %s | %.2f | %.0f | %.2f | %.0f | %.2fx |\n", label, work, Median(c.wall), Median(c.peak), draco_s,
-                  draco_mb, Median(c.wall) / draco_s);
+      std::printf("| %s | %s | %.2f | %.0f | %.2f | %.0f | %.2fx | %.2f / %.2f |\n", label, work, Median(c.wall), Median(c.peak),
+                  draco_s, draco_mb, Median(c.wall) / draco_s, Median(c.cpu), Median(cells["draco"].cpu));
     };
     row("landmarks only (`rig --report`)", cells["landmarks"]);
     if (!baseline.empty()) row("landmarks only, baseline binary", cells["landmarks_baseline"]);
