@@ -69,8 +69,9 @@ void MoveMcpsInside(std::span<const float> framed, std::span<const uint32_t> ind
   const unsigned threads = ResolveThreads(0);
   std::vector<std::array<std::vector<double>, 5>> found(threads);  // per thread (sorted below: no order dependence)
   // The box around the five points: a triangle whose x or z range misses it misses every one of
-  // them, and nearly all do (the MCPs lie on one knuckle line). Tested in float on the stored
-  // coordinates: a float's conversion to double is exact, so the same triangles pass.
+  // them, and most do (the MCPs lie in a band across the hand: 18 % of a generated 1M scan's
+  // triangles pass). Tested in float on the stored coordinates: a float's conversion to double is
+  // exact, so the same triangles pass.
   double qx_lo = 1e300, qx_hi = -1e300, qz_lo = 1e300, qz_hi = -1e300;
   for (const dvec3* q : joint) {
     qx_lo = std::min(qx_lo, q->x), qx_hi = std::max(qx_hi, q->x);
