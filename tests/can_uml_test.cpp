@@ -78,12 +78,15 @@ TEST_F(CanUml, HarnessSaysWhyWhenUmlIsMissing) {
   EXPECT_NE(r.unavailable.find("no linux.uml"), std::string::npos) << r.output;
 }
 
+// The limit counts from the harness's start, the guest's boot included: 20 s, so that a guest
+// booting slowly on a loaded machine (6 s was not always enough at a load of 10) still prints
+// before it is killed.
 TEST_F(CanUml, HarnessReturnsTheStatusAndKillsAHungGuest) {
-  const UmlRun r = RunInUml("echo started; ip link show vcan0 | grep -c UP; sleep 600", dir_, 6);
+  const UmlRun r = RunInUml("echo started; ip link show vcan0 | grep -c UP; sleep 600", dir_, 20);
   HANDRIG_SKIP_UNLESS_UML_RAN(r);
   EXPECT_EQ(r.code, 124) << r.output;
   EXPECT_NE(r.output.find("started\n1\n"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("timed out after 6 s"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("timed out after 20 s"), std::string::npos) << r.output;
 }
 
 // tests/can_socketcan_test, which skips on a kernel without AF_CAN, run where it cannot skip.
