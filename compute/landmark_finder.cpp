@@ -110,6 +110,21 @@ void Check(const JobCheck& check, const char* stage) {
   if (!check) throw std::logic_error(std::string("landmark finder: malformed ") + stage + " job: " + check.why);
 }
 
+// Runs one stage. In paper mode a refusal names the paper's step it came from (docs/method.md,
+// "Paper mode"), so a reader of the paper sees which of its steps the scan defeated; a message
+// that already names its step is passed on as it is.
+template <class Stage>
+void RunStage(LandmarkMode mode, const char* paper_step, Stage&& stage) {
+  if (mode != LandmarkMode::Paper) return stage();
+  try {
+    stage();
+  } catch (const HandError& e) {
+    const std::string what = e.what();
+    if (what.rfind("paper ", 0) == 0) throw;
+    throw HandError(std::string("paper ") + paper_step + ": " + what);
+  }
+}
+
 }  // namespace
 
 LandmarkResult LandmarkFinder::Find(std::span<const float> positions, std::span<const uint32_t> indices,
@@ -156,7 +171,7 @@ LandmarkResult LandmarkFinder::Find(std::span<const float> positions, std::span<
                        .output = &frame,
                        .notes = &diag.notes};
   Check(align.Validate(), "align");
-  align.Run();
+  RunStage(options.mode, "mode, finding the frame (the paper assumes the scan is in it)", [&] { align.Run(); });
   WristOutput wrist;
   const WristJob wrist_job{.positions = positions,
                            .to_frame = frame.to_frame,
@@ -165,7 +180,7 @@ LandmarkResult LandmarkFinder::Find(std::span<const float> positions, std::span<
                            .passes = &passes,
                            .output = &wrist};
   Check(wrist_job.Validate(), "wrist");
-  wrist_job.Run();
+  RunStage(options.mode, "step 1.1 (the origin)", [&] { wrist_job.Run(); });
   time("align", ta);
 
   // The Hand norm and the Hand boundary.
@@ -187,7 +202,7 @@ LandmarkResult LandmarkFinder::Find(std::span<const float> positions, std::span<
                                      .passes = &passes,
                                      .output = &boundary};
   Check(boundary_job.Validate(), "hand boundary");
-  boundary_job.Run();
+  RunStage(options.mode, "step 1.3 (the Hand boundary)", [&] { boundary_job.Run(); });
   time("hand_norm", th);
 
   // Tips and webs, then where each finger's line starts.
@@ -211,7 +226,7 @@ LandmarkResult LandmarkFinder::Find(std::span<const float> positions, std::span<
                                 .output = &tips,
                                 .notes = &diag.notes};
   Check(tips_job.Validate(), "tips and webs");
-  tips_job.Run();
+  RunStage(options.mode, "step 1.4 (fingertips and roots on the Hand boundary)", [&] { tips_job.Run(); });
   if (tips.surface_extrema_ms >= 0) diag.timings_ms.emplace_back("surface_extrema", tips.surface_extrema_ms);
   FingerLinesOutput lines;
   const FingerLinesJob lines_job{.framed = framed,
@@ -223,7 +238,7 @@ LandmarkResult LandmarkFinder::Find(std::span<const float> positions, std::span<
                                  .free_parts = &tips.free_parts,
                                  .tip_points = &tips.tip_points};
   Check(lines_job.Validate(), "finger lines");
-  lines_job.Run();
+  RunStage(options.mode, "step 2.1 (each finger's line)", [&] { lines_job.Run(); });
   time("landmarks", tl);
 
   // Palm side and handedness: the frame may turn 180 degrees about z, and what is in it with it.
@@ -246,7 +261,7 @@ LandmarkResult LandmarkFinder::Find(std::span<const float> positions, std::span<
                          .threads = options.threads,
                          .tip_points = &tips.tip_points};
   Check(palm.Validate(), "palm side");
-  palm.Run();
+  RunStage(options.mode, "mode, telling the palm side (the paper assumes it)", [&] { palm.Run(); });
 
   // Finger boundaries.
   const auto tp = Clock::now();
@@ -263,7 +278,7 @@ LandmarkResult LandmarkFinder::Find(std::span<const float> positions, std::span<
                                        .output = &profiles,
                                        .tip_points = &tips.tip_points};
   Check(profiles_job.Validate(), "finger profiles");
-  profiles_job.Run();
+  RunStage(options.mode, "step 2.2 (each finger's Finger boundary)", [&] { profiles_job.Run(); });
   diag.fingers = std::move(profiles.fingers);
   time("finger_profiles", tp);
 
@@ -285,7 +300,7 @@ LandmarkResult LandmarkFinder::Find(std::span<const float> positions, std::span<
                              .webs = &lines.roots,
                              .free_parts = &tips.free_parts};
   Check(joints_job.Validate(), "joints");
-  joints_job.Run();
+  RunStage(options.mode, "step 2.4 (the finger joints)", [&] { joints_job.Run(); });
   diag.tip_vertex = joints.tips;
   diag.wrist_from_proportions = joints.wrist_from_proportions;
   time("joints", tj);
@@ -297,7 +312,7 @@ LandmarkResult LandmarkFinder::Find(std::span<const float> positions, std::span<
                                      .strategy = &strategy,
                                      .notes = &diag.notes};
   Check(plausibility.Validate(), "plausibility");
-  plausibility.Run();
+  RunStage(options.mode, "mode, checking the result (after step 2.4)", [&] { plausibility.Run(); });
 
   const OutputJob output{.framed = framed,
                          .units = frame.units,

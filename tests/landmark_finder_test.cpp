@@ -256,6 +256,53 @@ TEST_F(VulkanTest, PaperModeFindsTheFingertipsOfASpreadHandWithoutForearm) {
   }
 }
 
+// Paper mode refuses only where one of the paper's steps cannot go on, and says which: fingers
+// pressed together leave the (x, Hand norm) boundary fewer than five maxima (step 1.4). The
+// default mode reads the same hand, and its refusals name no paper step.
+TEST_F(VulkanTest, PaperModeRefusalsNameThePapersStep) {
+  synth::HandParams p;
+  p.touching = true;
+  p.forearm_mm = 0;
+  p.target_vertices = kVertices;
+  const auto g = synth::GenerateHand(p);
+  LandmarkOptions options;
+  options.mode = LandmarkMode::Paper;
+  options.frame = FrameChoice::Paper;
+  LandmarkFinder finder(&ctx());
+  try {
+    finder.Find(g.mesh.positions, g.mesh.indices, options);
+    ADD_FAILURE() << "paper mode read a hand whose fingers touch";
+  } catch (const HandError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("paper step 1.4 (fingertips and roots on the Hand boundary): ", 0), 0u)
+        << e.what();
+  }
+  options.mode = LandmarkMode::Default;
+  EXPECT_NO_THROW(finder.Find(g.mesh.positions, g.mesh.indices, options));
+  // Not a hand at all (a flat square): the default mode's message is its own, without a step.
+  std::vector<float> sheet;
+  std::vector<uint32_t> tris;
+  const int n = 60;
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) sheet.insert(sheet.end(), {float(i), float(j) * 0.5f, 0.1f * float((i * 7 + j * 3) % 5)});
+  }
+  for (int i = 0; i + 1 < n; ++i) {
+    for (int j = 0; j + 1 < n; ++j) {
+      const uint32_t a = i * n + j;
+      tris.insert(tris.end(), {a, a + n, a + 1, a + 1, a + n, a + n + 1});
+    }
+  }
+  for (const LandmarkMode mode : {LandmarkMode::Default, LandmarkMode::Paper}) {
+    options.mode = mode;
+    try {
+      finder.Find(sheet, tris, options);
+      ADD_FAILURE() << "a flat sheet was read as a hand";
+    } catch (const HandError& e) {
+      const bool names_step = std::string(e.what()).rfind("paper ", 0) == 0;
+      EXPECT_EQ(names_step, mode == LandmarkMode::Paper) << e.what();
+    }
+  }
+}
+
 // The paper's Hand boundary is of a scan that held only the hand: behind a long forearm the cut's
 // far end lies as far from the origin as the fingertips and would fill the gaps between them.
 // Paper mode takes the boundary of what lies distal of its origin, so it reads such a hand: the
