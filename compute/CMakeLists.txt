@@ -9,6 +9,7 @@ add_library(handrig_compute STATIC
   merge_tree.cpp
   frame.cpp
   mesh_boundary.cpp
+  mesh_pieces.cpp
   flat_cap.cpp
   envelope_dips.cpp
   landmark_stages/stage_common.cpp

@@ -22,6 +22,7 @@
 #include "compute/landmark_stages/strategy.h"
 #include "compute/landmark_stages/tips_and_webs.h"
 #include "compute/landmark_stages/wrist.h"
+#include "compute/mesh_pieces.h"
 #include "compute/moments.h"
 #include "core/parallel_for.h"
 
@@ -129,6 +130,80 @@ void RunStage(LandmarkMode mode, const char* paper_step, Stage&& stage) {
 
 LandmarkResult LandmarkFinder::Find(std::span<const float> positions, std::span<const uint32_t> indices,
                                     const LandmarkOptions& options) {
+  ValidateInput(positions, indices);
+  const auto t0 = std::chrono::steady_clock::now();
+  // A point cloud has no pieces to tell apart; a mesh is read on its hand alone (mesh_pieces.h).
+  if (indices.empty()) return FindOnHand(positions, indices, options);
+  const size_t n = positions.size() / 3;
+  std::vector<uint8_t> keep;
+  size_t pieces = 0, dropped_pieces = 0, dropped_vertices = 0, loose_vertices = 0;
+  const MeshPiecesJob pieces_job{.indices = indices,
+                                 .vertex_count = n,
+                                 .keep = &keep,
+                                 .pieces = &pieces,
+                                 .dropped_pieces = &dropped_pieces,
+                                 .dropped_vertices = &dropped_vertices,
+                                 .loose_vertices = &loose_vertices};
+  Check(pieces_job.Validate(), "mesh pieces");
+  pieces_job.Run(options.threads);
+  const double pieces_ms = Seconds(t0);
+  if (dropped_vertices == 0) {
+    LandmarkResult r = FindOnHand(positions, indices, options);
+    r.diagnostics.timings_ms.insert(r.diagnostics.timings_ms.begin(), {"pieces", pieces_ms});
+    return r;
+  }
+  if (n - dropped_vertices < 2000) {
+    throw HandError("the mesh's largest connected piece has only " + std::to_string(n - dropped_vertices) + " of its " +
+                    std::to_string(n) + " vertices (the rest: " + std::to_string(pieces - 1) + " other pieces and " +
+                    std::to_string(loose_vertices) + " vertices in no triangle): a hand scan needs at least 2000");
+  }
+  // The kept vertices in their order, and the triangles among them (a piece is kept whole).
+  std::vector<uint32_t> old_of_new, new_of_old(n, kNoVertex);
+  old_of_new.reserve(n - dropped_vertices);
+  for (size_t v = 0; v < n; ++v) {
+    if (keep[v]) {
+      new_of_old[v] = static_cast<uint32_t>(old_of_new.size());
+      old_of_new.push_back(static_cast<uint32_t>(v));
+    }
+  }
+  std::vector<float> kept_positions(3 * old_of_new.size());
+  for (size_t i = 0; i < old_of_new.size(); ++i) {
+    std::copy_n(positions.data() + 3 * size_t(old_of_new[i]), 3, kept_positions.data() + 3 * i);
+  }
+  std::vector<uint32_t> kept_indices;
+  kept_indices.reserve(indices.size());
+  for (size_t t = 0; t < indices.size(); t += 3) {
+    if (!keep[indices[t]]) continue;
+    for (int k = 0; k < 3; ++k) kept_indices.push_back(new_of_old[indices[t + k]]);
+  }
+  const double compact_ms = Seconds(t0);
+  LandmarkResult r = FindOnHand(kept_positions, kept_indices, options);
+  // Vertex ids back into the input's numbering.
+  LandmarkDiagnostics& d = r.diagnostics;
+  auto back = [&](uint32_t& v) {
+    if (v < old_of_new.size()) v = old_of_new[v];
+  };
+  for (auto& v : d.tip_vertex) back(v);
+  for (auto& rv : d.root_vertex) {
+    back(rv[0]);
+    back(rv[1]);
+  }
+  for (auto& v : d.envelope_vertex) back(v);
+  d.timings_ms.insert(d.timings_ms.begin(), {"pieces", compact_ms});
+  std::string note = "read the hand alone: set aside";
+  if (dropped_pieces > 0) {
+    note.append(" ").append(std::to_string(dropped_pieces)).append(" of the scan's ").append(std::to_string(pieces));
+    note.append(" separate pieces, each under 1 % of the largest's vertices (scanner debris?)");
+  }
+  if (loose_vertices > 0) {
+    note.append(dropped_pieces > 0 ? " and " : " ").append(std::to_string(loose_vertices)).append(" vertices in no triangle");
+  }
+  d.notes.push_back(note.append(": ").append(std::to_string(dropped_vertices)).append(" vertices in all"));
+  return r;
+}
+
+LandmarkResult LandmarkFinder::FindOnHand(std::span<const float> positions, std::span<const uint32_t> indices,
+                                          const LandmarkOptions& options) {
   using namespace stages;
   using Clock = std::chrono::steady_clock;
   LandmarkResult result;
@@ -137,7 +212,6 @@ LandmarkResult LandmarkFinder::Find(std::span<const float> positions, std::span<
   auto time = [&](const char* name, Clock::time_point t) { diag.timings_ms.emplace_back(name, Seconds(t)); };
   const LandmarkStrategy& strategy = StrategyFor(options.mode);
   const auto t0 = Clock::now();
-  ValidateInput(positions, indices);
   std::unique_ptr<DeviceMesh> mesh;
   if (ctx_) {
     const auto tu = Clock::now();

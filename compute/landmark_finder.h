@@ -97,6 +97,9 @@ class LandmarkFinder {
                       const LandmarkOptions& options);
 
  private:
+  // Find on a mesh that is the hand alone (Find has set the other pieces aside).
+  LandmarkResult FindOnHand(std::span<const float> positions, std::span<const uint32_t> indices,
+                            const LandmarkOptions& options);
   struct Passes;
   engine::Context* ctx_;
   Passes* passes_ = nullptr;

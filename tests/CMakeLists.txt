@@ -37,6 +37,7 @@ handrig_test(profile_test SOURCES profile_test.cpp LIBS handrig_compute)
 handrig_test(peaks_test SOURCES peaks_test.cpp LIBS handrig_compute)
 handrig_test(merge_tree_test SOURCES merge_tree_test.cpp LIBS handrig_compute)
 handrig_test(mesh_boundary_test SOURCES mesh_boundary_test.cpp LIBS handrig_compute)
+handrig_test(mesh_pieces_test SOURCES mesh_pieces_test.cpp LIBS handrig_compute)
 handrig_test(flat_cap_test SOURCES flat_cap_test.cpp LIBS handrig_compute handrig_synth)
 # The exact MATLAB-style alpha shape (CGAL): the reference the GPU boundaries are tested against.
 # Test support only, so CGAL is needed only when the tests are built; its own library because CGAL

@@ -208,6 +208,15 @@ TEST(LandmarkFinder, BadMeshesAreClearErrors) {
   g = synth::GenerateHand(p);
   g.mesh.indices[5] = static_cast<uint32_t>(g.mesh.positions.size());
   EXPECT_THROW(finder.Find(g.mesh.positions, g.mesh.indices, {}), HandError);
+  // Enough vertices, but only one triangle among them: no piece is a hand.
+  g = synth::GenerateHand(p);
+  g.mesh.indices.resize(3);
+  try {
+    finder.Find(g.mesh.positions, g.mesh.indices, {});
+    FAIL();
+  } catch (const HandError& e) {
+    EXPECT_NE(std::string(e.what()).find("largest connected piece has only 3 of its"), std::string::npos) << e.what();
+  }
 }
 
 // The input checks run over ranges in parallel: with a problem in the first range and another in
@@ -254,6 +263,56 @@ TEST_F(VulkanTest, PaperModeFindsTheFingertipsOfASpreadHandWithoutForearm) {
     // The paper's tip is the boundary's extremum: the vertex farthest from the origin.
     EXPECT_LT(glm::length(r.landmarks.fingers[f].tip - g.truth->fingers[f].tip), 5.0) << kFingerNames[f];
   }
+}
+
+// A handheld scan carries scanner debris: small islands floating beside the hand. The finder
+// reads the hand alone, so the landmarks are those of the scan without the islands (before, three
+// blobs of 0.3 % of the vertices moved the wrist by 8 mm on a 500k-vertex scan), and the report
+// says what was set aside.
+TEST_F(VulkanTest, ScannerDebrisBesideTheHandChangesNoLandmark) {
+  synth::HandParams p;
+  p.target_vertices = kVertices;
+  const auto g = synth::GenerateHand(p);
+  std::vector<float> positions = g.mesh.positions;
+  std::vector<uint32_t> indices = g.mesh.indices;
+  glm::vec3 lo(1e30f), hi(-1e30f);
+  for (size_t i = 0; i < positions.size(); i += 3) {
+    const glm::vec3 q(positions[i], positions[i + 1], positions[i + 2]);
+    lo = glm::min(lo, q);
+    hi = glm::max(hi, q);
+  }
+  // Three blobs of 10 x 20 vertices (0.25 % of the hand's each): above the palm, beside the
+  // thumb's side and below the forearm's end.
+  const glm::vec3 mid = 0.5f * (lo + hi), ext = hi - lo;
+  const std::vector<std::pair<glm::vec3, float>> blobs = {
+      {mid + glm::vec3(0, 1.5f * ext.y, 0), 4.0f}, {mid + glm::vec3(0.9f * ext.x, 0, -0.2f * ext.z), 2.0f}, {lo - 5.0f, 1.5f}};
+  for (const auto& [c, r] : blobs) {
+    const uint32_t first = static_cast<uint32_t>(positions.size() / 3);
+    const int rings = 10, around = 20;
+    for (int i = 0; i < rings; ++i) {
+      const float th = 3.14159265f * (i + 0.5f) / rings;
+      for (int j = 0; j < around; ++j) {
+        const float ph = 6.2831853f * j / around;
+        positions.insert(positions.end(), {c.x + r * std::sin(th) * std::cos(ph), c.y + r * std::sin(th) * std::sin(ph), c.z + r * std::cos(th)});
+      }
+    }
+    for (int i = 0; i + 1 < rings; ++i) {
+      for (int j = 0; j < around; ++j) {
+        const uint32_t a = first + i * around + j, b = first + i * around + (j + 1) % around;
+        indices.insert(indices.end(), {a, a + around, b, b, a + around, b + around});
+      }
+    }
+  }
+  LandmarkFinder finder(&ctx());
+  const auto clean = finder.Find(g.mesh.positions, g.mesh.indices, {});
+  const auto debris = finder.Find(positions, indices, {});
+  for (int j = 0; j < kJointCount; ++j) {
+    EXPECT_EQ(debris.landmarks.joints[j], clean.landmarks.joints[j]) << kJointNames[j];
+  }
+  EXPECT_EQ(debris.diagnostics.tip_vertex, clean.diagnostics.tip_vertex);  // in the input's numbering
+  bool told = false;
+  for (const std::string& n : debris.diagnostics.notes) told |= n.find("set aside 3 of the scan's 4 separate pieces") != std::string::npos;
+  EXPECT_TRUE(told);
 }
 
 // Paper mode refuses only where one of the paper's steps cannot go on, and says which: fingers
