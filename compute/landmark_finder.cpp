@@ -136,12 +136,14 @@ LandmarkResult LandmarkFinder::Find(std::span<const float> positions, std::span<
   if (indices.empty()) return FindOnHand(positions, indices, options);
   const size_t n = positions.size() / 3;
   std::vector<uint8_t> keep;
-  size_t pieces = 0, dropped_pieces = 0, dropped_vertices = 0, loose_vertices = 0;
+  size_t pieces = 0, dropped_pieces = 0, flat_pieces = 0, dropped_vertices = 0, loose_vertices = 0;
   const MeshPiecesJob pieces_job{.indices = indices,
                                  .vertex_count = n,
+                                 .positions = positions,
                                  .keep = &keep,
                                  .pieces = &pieces,
                                  .dropped_pieces = &dropped_pieces,
+                                 .flat_pieces = &flat_pieces,
                                  .dropped_vertices = &dropped_vertices,
                                  .loose_vertices = &loose_vertices};
   Check(pieces_job.Validate(), "mesh pieces");
@@ -193,10 +195,10 @@ LandmarkResult LandmarkFinder::Find(std::span<const float> positions, std::span<
   std::string note = "read the hand alone: set aside";
   if (dropped_pieces > 0) {
     note.append(" ").append(std::to_string(dropped_pieces)).append(" of the scan's ").append(std::to_string(pieces));
-    note.append(" separate pieces, each under 1 % of the largest's vertices (scanner debris?)");
-  }
-  if (loose_vertices > 0) {
-    note.append(dropped_pieces > 0 ? " and " : " ").append(std::to_string(loose_vertices)).append(" vertices in no triangle");
+    note.append(" separate pieces (");
+    if (flat_pieces > 0) note.append(std::to_string(flat_pieces)).append(" flat, a support?; ");
+    note.append(dropped_pieces > flat_pieces ? "under 1 % of the largest's vertices: scanner debris?" : "no debris");
+    note.append(")");
   }
   d.notes.push_back(note.append(": ").append(std::to_string(dropped_vertices)).append(" vertices in all"));
   return r;
