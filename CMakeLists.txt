@@ -63,6 +63,10 @@ else()
   set(HANDRIG_DRACO_TARGET draco)
 endif()
 
+# Each lower folder's include root (cmake/Layers.cmake): the compiler, not only a test, refuses
+# an include against the direction.
+include(Layers)
+
 # core first: the shared vocabulary and helpers every other folder may use (it uses none of them).
 add_subdirectory(core)
 add_subdirectory(shaders)

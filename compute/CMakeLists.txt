@@ -25,12 +25,12 @@ add_library(handrig_compute STATIC
   landmark_stages/plausibility.cpp
   landmark_stages/output.cpp
   landmark_finder.cpp)
-target_include_directories(handrig_compute PUBLIC ${PROJECT_SOURCE_DIR})
+handrig_target_layer(handrig_compute compute)
 target_link_libraries(handrig_compute PUBLIC handrig_core handrig_engine handrig_shaders glm::glm Threads::Threads PRIVATE Eigen3::Eigen)
 
 # The joint-frame rule, the hand skeleton, pose, forward kinematics and sensor layouts (CPU, double precision).
 add_library(handrig_kinematics STATIC joint_frames.cpp hand_kinematics.cpp sensor_layout.cpp)
-target_include_directories(handrig_kinematics PUBLIC ${PROJECT_SOURCE_DIR})
+handrig_target_layer(handrig_kinematics compute)
 target_link_libraries(handrig_kinematics PUBLIC handrig_core glm::glm PRIVATE nlohmann_json::nlohmann_json Eigen3::Eigen)
 
 add_subdirectory(rig)

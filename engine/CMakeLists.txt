@@ -7,7 +7,7 @@ add_library(handrig_engine STATIC
   command_buffer.cpp
   offscreen_renderer.cpp
   sanitizer_support.cpp)
-target_include_directories(handrig_engine PUBLIC ${PROJECT_SOURCE_DIR})
+handrig_target_layer(handrig_engine engine)
 target_link_libraries(handrig_engine PUBLIC Vulkan::Vulkan spdlog::spdlog handrig_core)
 # The offscreen renderer embeds its shaders and uses GLM for cameras.
 target_link_libraries(handrig_engine PUBLIC handrig_shaders glm::glm)

@@ -1,5 +1,7 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
+# Tests may include anything: the source root, whatever layer the library under test is in.
+include_directories(${PROJECT_SOURCE_DIR})
 
 # handrig_test(<name> SOURCES ... LIBS ... [LABELS ...]): one GoogleTest binary; LABELS let a run
 # pick or leave out groups (`ctest -LE web`: CI's sanitizer run leaves the browser tests out). Vulkan tests run with the
@@ -30,6 +32,41 @@ handrig_test(core_test SOURCES core_test.cpp LIBS handrig_core)
 # none from core/ into any other folder; each offending file:line printed.
 add_test(NAME include_direction COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/include_direction.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(include_direction PROPERTIES LABELS unit)
+# The same direction enforced by the build (cmake/Layers.cmake): per library target below tools/,
+# a file compiled with that target's flags from compile_commands.json cannot include a header of
+# a folder its layer may not include, and can include one of each folder it may.
+set(HANDRIG_LAYER_PROBE_core core/mesh.h)
+set(HANDRIG_LAYER_PROBE_engine engine/context.h)
+set(HANDRIG_LAYER_PROBE_compute compute/peaks.h)
+set(HANDRIG_LAYER_PROBE_io io/report/report.h)
+set(HANDRIG_LAYER_PROBE_shaders shaders/push_layout.h)
+set(HANDRIG_LAYER_PROBE_tools tools/app/rig_pipeline.h)
+get_property(layer_targets GLOBAL PROPERTY HANDRIG_LAYER_TARGETS)
+foreach(target IN LISTS layer_targets)
+  get_target_property(layer ${target} HANDRIG_LAYER)
+  get_property(may GLOBAL PROPERTY HANDRIG_LAYER_FOLDERS_${layer})
+  set(allowed "")
+  set(forbidden "")
+  foreach(folder core engine compute io shaders tools)
+    if(folder IN_LIST may)
+      list(APPEND allowed ${HANDRIG_LAYER_PROBE_${folder}})
+    else()
+      list(APPEND forbidden ${HANDRIG_LAYER_PROBE_${folder}})
+    endif()
+  endforeach()
+  # The target's first C++ source, whose compile command the probes borrow.
+  get_target_property(sources ${target} SOURCES)
+  get_target_property(target_dir ${target} SOURCE_DIR)
+  list(FILTER sources INCLUDE REGEX "\\.cpp$")
+  list(GET sources 0 reference)
+  file(RELATIVE_PATH reference ${PROJECT_SOURCE_DIR} ${target_dir}/${reference})
+  add_test(NAME include_roots.${target}
+           COMMAND ${CMAKE_COMMAND} -DCOMPILE_COMMANDS=${CMAKE_BINARY_DIR}/compile_commands.json
+                   -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/include_roots/${target}
+                   -DTARGET=${target} -DREFERENCE=${reference} "-DALLOWED=${allowed}" "-DFORBIDDEN=${forbidden}"
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/include_roots.cmake)
+  set_tests_properties(include_roots.${target} PROPERTIES LABELS unit)
+endforeach()
 add_subdirectory(shaders)
 handrig_test(engine_test SOURCES engine_test.cpp LIBS handrig_engine handrig_test_shaders)
 handrig_test(hand_norm_test SOURCES hand_norm_test.cpp LIBS handrig_compute)

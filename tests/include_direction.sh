@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The direction of the house (docs/architecture.md): core <- engine <- compute, core <- io, and
-# tools on top. Fails, naming each file:line, when a folder includes one it may not: CMake does
-# not stop it, since every target sees the whole tree as its include path.
+# tools on top. Fails, naming each file:line, when a folder includes one it may not. The build
+# refuses such an include in what a library compiles (cmake/Layers.cmake, ctest include_roots.*);
+# this grep also sees the headers of a lower folder that only tools/ or tests/ compile.
 # Usage: include_direction.sh SOURCE_DIR
 set -euo pipefail
 root="${1:?usage: include_direction.sh SOURCE_DIR}"

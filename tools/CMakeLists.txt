@@ -1,5 +1,8 @@
 # Executables: the handrig command (tools/handrig: one file per subcommand, its options over the
 # application library in tools/app) and the benchmarks; the libraries they share.
+# tools/ is the top of the house: every target here sees the whole source tree (the libraries
+# below expose only their layer's include root, cmake/Layers.cmake).
+include_directories(${PROJECT_SOURCE_DIR})
 add_subdirectory(synth)
 add_subdirectory(figures)
 add_subdirectory(testhands)

@@ -6,5 +6,5 @@ add_library(handrig_play STATIC
   pose_solver.cpp
   chain_ik.cpp
   model_pose.cpp)
-target_include_directories(handrig_play PUBLIC ${PROJECT_SOURCE_DIR})
+handrig_target_layer(handrig_play compute)
 target_link_libraries(handrig_play PUBLIC handrig_rig handrig_kinematics handrig_engine handrig_shaders glm::glm PRIVATE nlohmann_json::nlohmann_json Eigen3::Eigen)

@@ -11,6 +11,6 @@ add_library(handrig_rig STATIC
   simplify.cpp
   surface_deviation.cpp
   rig.cpp)
-target_include_directories(handrig_rig PUBLIC ${PROJECT_SOURCE_DIR})
+handrig_target_layer(handrig_rig compute)
 target_link_libraries(handrig_rig PUBLIC handrig_compute handrig_kinematics handrig_engine handrig_shaders glm::glm Threads::Threads
                       PRIVATE Eigen3::Eigen meshoptimizer::meshoptimizer)

@@ -11,5 +11,5 @@ add_library(handrig_io_can STATIC
   socketcan_transport.cpp
   transport.cpp
   udp_transport.cpp)
-target_include_directories(handrig_io_can PUBLIC ${PROJECT_SOURCE_DIR})
+handrig_target_layer(handrig_io_can io)
 target_link_libraries(handrig_io_can PUBLIC handrig_core PRIVATE nlohmann_json::nlohmann_json)

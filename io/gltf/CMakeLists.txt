@@ -10,7 +10,7 @@ add_library(handrig_io_gltf STATIC
   write_hand_model_glb.cpp
   take_glb.cpp
   read_take_glb.cpp)
-target_include_directories(handrig_io_gltf PUBLIC ${PROJECT_SOURCE_DIR})
+handrig_target_layer(handrig_io_gltf io)
 target_compile_definitions(handrig_io_gltf PRIVATE HANDRIG_VERSION="${PROJECT_VERSION}")
 # Draco's scene headers include Eigen, which Debian's libdraco-dev does not pull in.
 target_link_libraries(handrig_io_gltf

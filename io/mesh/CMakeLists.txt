@@ -14,5 +14,5 @@ add_library(handrig_io_mesh STATIC
   internal/file_bytes.cpp
   internal/text.cpp
   internal/weld.cpp)
-target_include_directories(handrig_io_mesh PUBLIC ${PROJECT_SOURCE_DIR})
+handrig_target_layer(handrig_io_mesh io)
 target_link_libraries(handrig_io_mesh PUBLIC handrig_core Threads::Threads)
