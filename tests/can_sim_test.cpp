@@ -192,11 +192,16 @@ TEST(CanSim, LoadSaysWhatFitsAndBitRatesAreChecked) {
   EXPECT_GT(o.BusLoad(), 1.0);
   o.fd = true;  // CAN FD 1/5 Mbit/s: 16 % of it
   EXPECT_LT(o.BusLoad(), 0.2);
+  EXPECT_TRUE(o.Validate()) << o.Validate().why;
   o.nominal_bps = 2e6;
-  EXPECT_THROW(o.Validate(), std::invalid_argument);
+  EXPECT_EQ(o.Validate().why, "--bitrate must be 10000..1000000 bit/s");
+  EXPECT_THROW(SensorNetworkSimulator{o}, std::invalid_argument);  // the simulator refuses them too
   o.nominal_bps = 1e6;
   o.data_bps = 500e3;
-  EXPECT_THROW(o.Validate(), std::invalid_argument);
+  EXPECT_EQ(o.Validate().why, "--data-bitrate must be --bitrate..12000000 bit/s");
+  o.data_bps = 5e6;
+  o.faults.dropouts.push_back({99, 0.0, 1.0});
+  EXPECT_EQ(o.Validate().why, "--dropout: sensor 99 is not in layout '" + o.layout.name + "'");
 }
 
 class LogRoundTrip : public ::testing::TestWithParam<bool> {};

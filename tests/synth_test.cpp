@@ -983,16 +983,22 @@ TEST(HandParams, OutOfRangeValuesAreClearErrors) {
   for (const Case& c : cases) {
     HandParams p;
     c.set(p);
+    const JobCheck check = p.Validate();
+    EXPECT_FALSE(check) << c.name << ": expected a reason";
+    EXPECT_NE(check.why.find(c.name), std::string::npos) << check.why;
+    // The generator refuses them with the same reason.
     try {
-      p.Validate();
-      ADD_FAILURE() << c.name << ": expected an error";
+      GenerateHand(p);
+      ADD_FAILURE() << c.name << ": GenerateHand accepted it";
     } catch (const ParamError& e) {
-      EXPECT_NE(std::string(e.what()).find(c.name), std::string::npos) << e.what();
+      EXPECT_EQ(std::string(e.what()), check.why);
     }
-    EXPECT_THROW(GenerateHand(p), ParamError) << c.name;
   }
+  HandParams p;
+  p.length_mm = 50.0;
+  EXPECT_EQ(p.Validate().why, "length = 50 mm is out of range: expected 120 to 260 mm");
   HandParams ok;
-  EXPECT_NO_THROW(ok.Validate());
+  EXPECT_TRUE(ok.Validate()) << ok.Validate().why;
 }
 
 TEST(HandParams, ParsersAcceptTheDocumentedSpellingsOnly) {

@@ -292,12 +292,7 @@ TEST(GeneratorVariants, OutOfRangeVariantOptionsAreClearErrors) {
   auto message = [](auto change) {
     HandParams p;
     change(p);
-    try {
-      p.Validate();
-    } catch (const ParamError& e) {
-      return std::string(e.what());
-    }
-    return std::string();
+    return p.Validate().why;
   };
   EXPECT_NE(message([](HandParams& p) { p.bone_variation_pct = 25; }).find("bone-variation"), std::string::npos);
   EXPECT_NE(message([](HandParams& p) { p.web_fraction = 0.55; }).find("web"), std::string::npos);
@@ -355,7 +350,7 @@ TEST(GeneratorVariants, TheBenchSetDrawsEveryVariantInBothParts) {
     std::set<uint64_t> seeds;
     for (int i = 0; i < count; ++i) {
       const HandParams p = bench::WideHand(i, 200'000, base);
-      EXPECT_NO_THROW(p.Validate());
+      EXPECT_TRUE(p.Validate()) << p.Validate().why;
       EXPECT_EQ(bench::HandVariantName(p), bench::HandVariantName(bench::WideHand(i, 200'000, base)));
       EXPECT_GE(p.length_mm, 150.0);
       EXPECT_LE(p.length_mm, 230.0);

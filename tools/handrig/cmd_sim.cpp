@@ -58,7 +58,7 @@ void RunSim(const SimArgs& a, Globals& globals) {
   }
   o.nominal_bps = a.bitrate;
   o.data_bps = a.data_bitrate;
-  o.Validate();
+  if (const JobCheck c = o.Validate(); !c) throw std::invalid_argument(c.why);
   {
     // Refuse what a bus cannot carry; a log or a UDP stream only gets late timestamps.
     const io::BusConfig config = o.Bus();

@@ -57,34 +57,34 @@ Dropout ParseDropout(std::string_view spec) {
   return d;
 }
 
-void SimulatorOptions::Validate() const {
-  if (!(rate_hz >= 1 && rate_hz <= 10000)) throw std::invalid_argument("--rate must be 1..10000 Hz");
-  if (!(duration_s > 0 && duration_s * rate_hz <= 1e8)) throw std::invalid_argument("--duration must be > 0 (and < 1e8 samples)");
-  if (sensors_per_node < 1 || sensors_per_node > io::kGroupMaxSlots) throw std::invalid_argument("sensors per node must be 1..5");
+JobCheck SimulatorOptions::Validate() const {
+  if (!(rate_hz >= 1 && rate_hz <= 10000)) return JobCheck{"--rate must be 1..10000 Hz"};
+  if (!(duration_s > 0 && duration_s * rate_hz <= 1e8)) return JobCheck{"--duration must be > 0 (and < 1e8 samples)"};
+  if (sensors_per_node < 1 || sensors_per_node > io::kGroupMaxSlots) return JobCheck{"sensors per node must be 1..5"};
   const auto& f = faults;
   for (double p : {f.loss, f.duplicate, f.reorder, f.corrupt}) {
-    if (!(p >= 0 && p <= 1)) throw std::invalid_argument("fault probabilities must be 0..1");
+    if (!(p >= 0 && p <= 1)) return JobCheck{"fault probabilities must be 0..1"};
   }
   if (!(f.loss + f.duplicate + f.reorder + f.corrupt <= 1)) {
-    throw std::invalid_argument("--loss + --duplicate + --reorder + --corrupt must not exceed 1");
+    return JobCheck{"--loss + --duplicate + --reorder + --corrupt must not exceed 1"};
   }
-  if (!(f.jitter_ms >= 0 && f.jitter_ms <= 1000)) throw std::invalid_argument("--jitter-ms must be 0..1000");
+  if (!(f.jitter_ms >= 0 && f.jitter_ms <= 1000)) return JobCheck{"--jitter-ms must be 0..1000"};
   std::set<int> ids;
   for (const auto& s : layout.sensors) ids.insert(s.id);
   for (const auto& d : f.dropouts) {
     if (!ids.count(d.sensor)) {
-      throw std::invalid_argument("--dropout: sensor " + std::to_string(d.sensor) + " is not in layout '" +
-                                  layout.name + "'");
+      return JobCheck{"--dropout: sensor " + std::to_string(d.sensor) + " is not in layout '" + layout.name + "'"};
     }
   }
   if (fd && layout.sensors.size() > size_t(io::kMaxSensorNodes) * sensors_per_node) {
-    throw std::invalid_argument("too many sensors for 32 nodes");
+    return JobCheck{"too many sensors for 32 nodes"};
   }
   // ISO 11898: up to 1 Mbit/s in arbitration; CAN FD data phases run up to about 12 Mbit/s.
-  if (!(nominal_bps >= 10e3 && nominal_bps <= 1e6)) throw std::invalid_argument("--bitrate must be 10000..1000000 bit/s");
+  if (!(nominal_bps >= 10e3 && nominal_bps <= 1e6)) return JobCheck{"--bitrate must be 10000..1000000 bit/s"};
   if (fd && !(data_bps >= nominal_bps && data_bps <= 12e6)) {
-    throw std::invalid_argument("--data-bitrate must be --bitrate..12000000 bit/s");
+    return JobCheck{"--data-bitrate must be --bitrate..12000000 bit/s"};
   }
+  return {};
 }
 
 io::BusConfig SimulatorOptions::Bus() const {
@@ -109,7 +109,7 @@ double SimulatorOptions::BusLoad() const {
 SensorNetworkSimulator::SensorNetworkSimulator(SimulatorOptions options)
     : options_(std::move(options)), rng_(options_.faults.seed) {
   if (options_.layout.sensors.empty()) options_.layout = DefaultSensorLayout(options_.skeleton);
-  options_.Validate();
+  if (const JobCheck c = options_.Validate(); !c) throw std::invalid_argument(c.why);
   EvaluateMotion(options_.motion, 0.0);  // rejects an unknown motion now
   periods_ = static_cast<uint64_t>(std::llround(options_.duration_s * options_.rate_hz));
   if (periods_ < 1) periods_ = 1;

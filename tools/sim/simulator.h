@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "compute/hand_kinematics.h"
+#include "core/job_check.h"
 #include "compute/sensor_layout.h"
 #include "io/can/bus_capacity.h"
 #include "io/can/can_frame.h"
@@ -55,7 +56,7 @@ struct SimulatorOptions {
   double data_bps = 5e6;              // ... and the CAN FD data bit rate; frames follow at worst-case length
   int64_t start_ns = 0;               // timestamp of the first SYNC (ns since the epoch)
   FaultOptions faults;
-  void Validate() const;              // throws std::invalid_argument saying what is wrong
+  JobCheck Validate() const;          // whether the simulator can run these, else what is wrong
   io::BusConfig Bus() const;          // the bus these options describe
   // Fraction of the bus the layout's fault-free traffic uses (io::BusLoad; > 1: it does not fit).
   double BusLoad() const;

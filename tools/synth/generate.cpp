@@ -154,7 +154,7 @@ double RootInsetMm(const HandParams& params, const HandSkeleton& skeleton) {
 }
 
 HandShape BuildHandShape(const HandParams& params) {
-  params.Validate();
+  if (const JobCheck c = params.Validate(); !c) throw ParamError(c.why);
   const double target = params.EffectiveBreadthMm();
   const double s = params.length_mm / kNominalLengthMm;
   auto measure = [&](double lateral) {
@@ -238,7 +238,7 @@ dmat4 PaperToOutput(const HandParams& params) {
 }
 
 GeneratedHand GenerateHand(const HandParams& params) {
-  params.Validate();
+  if (const JobCheck c = params.Validate(); !c) throw ParamError(c.why);
   const auto t_start = Clock::now();
   GeneratedHand out;
   out.paper_to_output = PaperToOutput(params);

@@ -8,7 +8,7 @@ HandParams GeneratorOptions::ToParams() const {
   p.hand = ParseHandedness(hand);
   p.units = ParseUnits(units);
   ParseOrientation(orientation, p);
-  p.Validate();
+  if (const JobCheck c = p.Validate(); !c) throw ParamError(c.why);
   return p;
 }
 

@@ -9,47 +9,50 @@
 namespace handrig::synth {
 namespace {
 
-void CheckRange(const char* name, double value, double lo, double hi, const char* unit) {
-  if (!std::isfinite(value) || value < lo || value > hi) {
-    char buf[256];
-    std::snprintf(buf, sizeof buf, "%s = %g %s is out of range: expected %g to %g %s", name, value, unit, lo, hi,
-                  unit);
-    throw ParamError(buf);
-  }
+// Empty when value is a finite number in [lo, hi], else the reason naming it.
+std::string RangeProblem(const char* name, double value, double lo, double hi, const char* unit) {
+  if (std::isfinite(value) && value >= lo && value <= hi) return {};
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "%s = %g %s is out of range: expected %g to %g %s", name, value, unit, lo, hi, unit);
+  return buf;
 }
 
 }  // namespace
 
-void HandParams::Validate() const {
-  CheckRange("length", length_mm, 120.0, 260.0, "mm");
-  if (breadth_mm != 0.0) {
-    // Adult breadth/length ratios are about 0.45 +- 0.02: allow three deviations either side.
-    CheckRange("breadth", breadth_mm, 0.40 * length_mm, 0.52 * length_mm, "mm (0.40-0.52 x length)");
+JobCheck HandParams::Validate() const {
+  // Adult breadth/length ratios are about 0.45 +- 0.02: allow three deviations either side.
+  for (std::string why : {
+           RangeProblem("length", length_mm, 120.0, 260.0, "mm"),
+           breadth_mm != 0.0 ? RangeProblem("breadth", breadth_mm, 0.40 * length_mm, 0.52 * length_mm,
+                                            "mm (0.40-0.52 x length)")
+                             : std::string(),
+           RangeProblem("spread", spread_deg, 0.0, 20.0, "deg"),
+           RangeProblem("flexion", flexion_deg, 0.0, 25.0, "deg"),
+           RangeProblem("noise", noise_mm, 0.0, 1.0, "mm"),
+           RangeProblem("forearm", forearm_mm, 0.0, 150.0, "mm"),
+           RangeProblem("bone-variation", bone_variation_pct, 0.0, 20.0, "%"),
+           web_fraction != 0.0 ? RangeProblem("web", web_fraction, 0.33, 0.5, "of the proximal phalanx") : std::string(),
+           RangeProblem("thumb-adduction", thumb_adduction, 0.0, 1.0, "(0 abducted, 1 adducted)"),
+       }) {
+    if (!why.empty()) return {why};
   }
-  CheckRange("spread", spread_deg, 0.0, 20.0, "deg");
-  CheckRange("flexion", flexion_deg, 0.0, 25.0, "deg");
-  CheckRange("noise", noise_mm, 0.0, 1.0, "mm");
-  CheckRange("forearm", forearm_mm, 0.0, 150.0, "mm");
-  CheckRange("bone-variation", bone_variation_pct, 0.0, 20.0, "%");
-  if (web_fraction != 0.0) CheckRange("web", web_fraction, 0.33, 0.5, "of the proximal phalanx");
-  CheckRange("thumb-adduction", thumb_adduction, 0.0, 1.0, "(0 abducted, 1 adducted)");
   if (low_poly_vertices != 0 && (low_poly_vertices < 500 || low_poly_vertices > 20'000 ||
                                  low_poly_vertices > target_vertices)) {
-    throw ParamError("low-poly = " + std::to_string(low_poly_vertices) +
-                     " is out of range: expected 0 (off) or 500 to 20000, at most --vertices");
+    return {"low-poly = " + std::to_string(low_poly_vertices) +
+            " is out of range: expected 0 (off) or 500 to 20000, at most --vertices"};
   }
   if (target_vertices < 10'000 || target_vertices > 5'000'000) {
-    throw ParamError("vertices = " + std::to_string(target_vertices) +
-                     " is out of range: expected 10000 to 5000000");
+    return {"vertices = " + std::to_string(target_vertices) + " is out of range: expected 10000 to 5000000"};
   }
   if (orientation == OrientationMode::Euler) {
     for (int i = 0; i < 3; ++i) {
-      if (!std::isfinite(euler_deg[i])) throw ParamError("orientation: Euler angles must be finite numbers");
+      if (!std::isfinite(euler_deg[i])) return {"orientation: Euler angles must be finite numbers"};
     }
   }
   if (threads < 1 || threads > 256) {
-    throw ParamError("threads = " + std::to_string(threads) + " is out of range: expected 1 to 256");
+    return {"threads = " + std::to_string(threads) + " is out of range: expected 1 to 256"};
   }
+  return {};
 }
 
 Shape ParseShape(std::string_view text) {

@@ -10,6 +10,7 @@
 
 #include <glm/glm.hpp>
 
+#include "core/job_check.h"
 #include "core/landmarks.h"
 
 namespace handrig::synth {
@@ -58,8 +59,9 @@ struct HandParams {
 
   // Breadth actually asked for: breadth_mm, or 0.46 x length when it is 0.
   double EffectiveBreadthMm() const { return breadth_mm > 0.0 ? breadth_mm : 0.46 * length_mm; }
-  // Throws ParamError naming the first parameter out of range.
-  void Validate() const;
+  // Whether the generator can make these, else why: the first parameter out of range, its value
+  // and the range (the generator and the options throw ParamError with it).
+  JobCheck Validate() const;
 };
 
 // Parsers for the command line spellings; they throw ParamError with the accepted values.
