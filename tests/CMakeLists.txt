@@ -90,7 +90,7 @@ handrig_test(mesh_io_test SOURCES mesh_io_test.cpp LIBS handrig_io_mesh GTest::g
 add_test(NAME fuzz_parsers COMMAND ${PROJECT_SOURCE_DIR}/tools/fuzz.sh 8)
 set_tests_properties(fuzz_parsers PROPERTIES LABELS fuzz TIMEOUT 900)
 handrig_test(synth_test SOURCES synth_test.cpp LIBS handrig_synth handrig_io_report handrig_io_mesh)
-handrig_test(synth_variants_test SOURCES synth_variants_test.cpp LIBS handrig_synth handrig_landmark_accuracy)
+handrig_test(synth_variants_test SOURCES synth_variants_test.cpp LIBS handrig_synth handrig_testkit_accuracy)
 handrig_test(report_test SOURCES report_test.cpp LIBS handrig_io_report nlohmann_json::nlohmann_json)
 handrig_test(keypoints_test SOURCES keypoints_test.cpp LIBS handrig_io_report nlohmann_json::nlohmann_json)
 
@@ -140,7 +140,7 @@ target_compile_definitions(can_dbc_test PRIVATE HANDRIG_SOURCE_DIR="${PROJECT_SO
                                                HANDRIG_BUILD_DIR="${CMAKE_BINARY_DIR}"
                                                HANDRIG_DEFAULT_BIN="$<TARGET_FILE:handrig>")
 add_dependencies(can_dbc_test handrig)
-handrig_test(landmark_finder_test SOURCES landmark_finder_test.cpp LIBS handrig_landmark_accuracy)
+handrig_test(landmark_finder_test SOURCES landmark_finder_test.cpp LIBS handrig_testkit_accuracy)
 handrig_test(hand_boundary_test SOURCES hand_boundary_test.cpp LIBS handrig_compute handrig_alpha_shape handrig_synth)
 handrig_test(cli_rig_test SOURCES cli_rig_test.cpp LIBS handrig_io_report handrig_io_gltf nlohmann_json::nlohmann_json)
 handrig_test(cli_batch_test SOURCES cli_batch_test.cpp LIBS handrig_io_report handrig_io_gltf nlohmann_json::nlohmann_json)
@@ -216,7 +216,7 @@ target_compile_definitions(serve_web_test PRIVATE HANDRIG_WEB_DIR="${CMAKE_CURRE
 
 # Landmarks on the external test hands (tools/testhands): well-formed sets, stability measured;
 # issue 11's targets as DISABLED_ tests until the finder meets them.
-handrig_test(landmark_external_test SOURCES landmark_external_test.cpp LIBS handrig_landmark_external LABELS landmarks)
+handrig_test(landmark_external_test SOURCES landmark_external_test.cpp LIBS handrig_testkit_external LABELS landmarks)
 handrig_test(landmark_stages_test SOURCES landmark_stages_test.cpp LIBS handrig_compute handrig_synth LABELS landmarks)
 
 # Issue 16's probe: hostile file names, unbounded inputs, far-future timestamps, absurd models.

@@ -11,7 +11,7 @@
 
 #include "io/mesh/validate_mesh.h"
 #include "tests/vulkan_test.h"
-#include "tools/bench/landmark_external.h"
+#include "tools/testkit/landmark_external.h"
 #include "tools/synth/loop_subdivision.h"
 #include "tools/testhands/mesh_edit.h"
 #include "tools/testhands/test_hand_sets.h"

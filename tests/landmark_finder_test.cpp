@@ -6,7 +6,7 @@
 #include <limits>
 
 #include "tests/vulkan_test.h"
-#include "tools/bench/landmark_accuracy.h"
+#include "tools/testkit/landmark_accuracy.h"
 #include "tools/synth/generate.h"
 
 namespace handrig {

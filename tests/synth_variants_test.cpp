@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "tools/bench/landmark_accuracy.h"
+#include "tools/testkit/landmark_accuracy.h"
 #include "tools/synth/generate.h"
 #include "tools/synth/landmark_truth.h"
 

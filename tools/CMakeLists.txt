@@ -6,6 +6,8 @@ include_directories(${PROJECT_SOURCE_DIR})
 add_subdirectory(synth)
 add_subdirectory(figures)
 add_subdirectory(testhands)
+# Test support shared by tests and benches: the landmark accuracy harness.
+add_subdirectory(testkit)
 add_subdirectory(sim)
 # serve: the HTTP server and the browser viewer (embedded at build time: tools/viewer/README.md).
 add_subdirectory(viewer)
@@ -66,16 +68,10 @@ if(HANDRIG_BUILD_BENCHMARKS)
   add_dependencies(bench_serve handrig)
 endif()
 
-# Landmark accuracy against generated hands (library shared with the accuracy test).
-add_library(handrig_landmark_accuracy STATIC bench/landmark_accuracy.cpp)
-target_include_directories(handrig_landmark_accuracy PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(handrig_landmark_accuracy PUBLIC handrig_compute handrig_synth)
-# The same on the external test hands (tools/testhands), and the stability check.
-add_library(handrig_landmark_external STATIC bench/landmark_external.cpp)
-target_link_libraries(handrig_landmark_external PUBLIC handrig_landmark_accuracy handrig_testhands handrig_io_mesh)
 if(HANDRIG_BUILD_BENCHMARKS)
+  # Landmark accuracy and stability on generated and external hands (the harness: tools/testkit).
   add_executable(bench_landmarks bench/bench_landmarks.cpp)
-  target_link_libraries(bench_landmarks PRIVATE handrig_landmark_external handrig_io_report spdlog::spdlog)
+  target_link_libraries(bench_landmarks PRIVATE handrig_testkit_external handrig_io_report spdlog::spdlog)
 endif()
 if(HANDRIG_BUILD_BENCHMARKS)
   # Draco hand-model files against Debian's draco_encoder/draco_decoder (package draco).

@@ -28,8 +28,8 @@
 #include "engine/context.h"
 #include "io/mesh/mesh_io.h"
 #include "io/report/report.h"
-#include "tools/bench/landmark_accuracy.h"
-#include "tools/bench/landmark_external.h"
+#include "tools/testkit/landmark_accuracy.h"
+#include "tools/testkit/landmark_external.h"
 #include "tools/synth/generate.h"
 #include "tools/testhands/test_hand_sets.h"
 

@@ -1,4 +1,4 @@
-#include "tools/bench/landmark_external.h"
+#include "tools/testkit/landmark_external.h"
 
 #include <algorithm>
 #include <chrono>

@@ -1,4 +1,4 @@
-#include "tools/bench/landmark_accuracy.h"
+#include "tools/testkit/landmark_accuracy.h"
 
 #include <algorithm>
 #include <chrono>

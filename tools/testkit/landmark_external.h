@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "compute/landmark_finder.h"
-#include "tools/bench/landmark_accuracy.h"
+#include "tools/testkit/landmark_accuracy.h"
 #include "tools/testhands/test_hand.h"
 
 namespace handrig::bench {
