@@ -86,3 +86,7 @@ if(HANDRIG_PYTHON)
   # The Python module over handrig_app's rig pipeline (README: Python).
   add_subdirectory(python)
 endif()
+if(HANDRIG_BUILD_BENCHMARKS)
+  add_executable(jitter_probe bench/jitter_probe.cpp)
+  target_link_libraries(jitter_probe PRIVATE handrig_landmark_external spdlog::spdlog)
+endif()
