@@ -85,3 +85,8 @@ if(HANDRIG_PYTHON)
   # The Python module over handrig_app's rig pipeline (README: Python).
   add_subdirectory(python)
 endif()
+if(HANDRIG_BUILD_BENCHMARKS)
+  # Issue 11's jitter taken apart: a test hand and its 5 um copy, where the stages first differ.
+  add_executable(jitter_probe bench/jitter_probe.cpp)
+  target_link_libraries(jitter_probe PRIVATE handrig_testkit_external spdlog::spdlog)
+endif()
