@@ -192,6 +192,14 @@ TEST_F(VulkanTest, NotAHandIsAClearError) {
   }
 }
 
+// The paper's method as written, on a scan already in the paper's frame.
+LandmarkOptions PaperModeInThePaperFrame() {
+  LandmarkOptions options;
+  options.mode = LandmarkMode::Paper;
+  options.frame = FrameChoice::Paper;
+  return options;
+}
+
 TEST(LandmarkFinder, BadMeshesAreClearErrors) {
   LandmarkFinder finder(nullptr);
   std::vector<float> few(3 * 100, 1.0f);
@@ -253,9 +261,7 @@ TEST_F(VulkanTest, PaperModeFindsTheFingertipsOfASpreadHandWithoutForearm) {
   p.forearm_mm = 0;
   p.target_vertices = kVertices;
   const auto g = synth::GenerateHand(p);
-  LandmarkOptions options;
-  options.mode = LandmarkMode::Paper;
-  options.frame = FrameChoice::Paper;
+  LandmarkOptions options = PaperModeInThePaperFrame();
   LandmarkFinder finder(&ctx());
   const auto r = finder.Find(g.mesh.positions, g.mesh.indices, options);
   EXPECT_EQ(r.diagnostics.key, EnvelopeKey::X);
@@ -324,9 +330,7 @@ TEST_F(VulkanTest, PaperModeRefusalsNameThePapersStep) {
   p.forearm_mm = 0;
   p.target_vertices = kVertices;
   const auto g = synth::GenerateHand(p);
-  LandmarkOptions options;
-  options.mode = LandmarkMode::Paper;
-  options.frame = FrameChoice::Paper;
+  LandmarkOptions options = PaperModeInThePaperFrame();
   LandmarkFinder finder(&ctx());
   try {
     finder.Find(g.mesh.positions, g.mesh.indices, options);
