@@ -1,6 +1,6 @@
-// The project's one parallel loop (fork-join: threads are started per call and joined before it
-// returns). A worker's exception never reaches std::terminate: the loop finishes or stops, joins
-// every thread, and rethrows it on the caller's thread.
+// The project's one parallel loop (fork-join over one pool of worker threads for the whole
+// process: no thread is started per call). A range's exception never reaches std::terminate: the
+// loop finishes or stops, waits for every range, and rethrows it on the caller's thread.
 #pragma once
 
 #include <algorithm>
@@ -28,34 +28,24 @@ inline unsigned ParallelRangeCount(size_t count, unsigned threads, size_t min_pe
 }
 
 namespace detail {
-// Runs work(i) for i in [0, n), i = 0 on the calling thread; after all have finished, rethrows
-// the exception of the lowest i that threw.
+// Runs call(ctx, i) for i in [0, n), i = 0 on the calling thread and the others on the process's
+// worker pool (core/parallel_for.cpp); returns when all have finished. While it waits, the caller
+// runs queued ranges itself (its own or another loop's), so a loop nested in a range, or loops
+// started from several threads at once, never wait for a thread that is not coming. Each range
+// catches its own exception; the caller rethrows the lowest range's.
+void RunRanges(unsigned n, void (*call)(void*, unsigned), void* ctx);
+
+// Workers in the pool: the hardware's concurrency less one (the caller is the other), started on
+// first use and kept for the process's life.
+unsigned PoolWorkers();
+
 template <class Work>
 void RunOnThreads(unsigned n, Work& work) {
   if (n <= 1) {
     work(0u);
     return;
   }
-  std::vector<std::exception_ptr> errors(n);
-  auto guarded = [&](unsigned i) {
-    try {
-      work(i);
-    } catch (...) {
-      errors[i] = std::current_exception();
-    }
-  };
-  std::vector<std::thread> pool;
-  pool.reserve(n - 1);
-  try {
-    for (unsigned i = 1; i < n; ++i) pool.emplace_back(guarded, i);
-  } catch (...) {  // no thread could be started: the rest runs here
-    for (unsigned i = static_cast<unsigned>(pool.size()) + 1; i < n; ++i) guarded(i);
-  }
-  guarded(0);
-  for (std::thread& t : pool) t.join();
-  for (const std::exception_ptr& e : errors) {
-    if (e) std::rethrow_exception(e);
-  }
+  RunRanges(n, [](void* w, unsigned i) { (*static_cast<Work*>(w))(i); }, &work);
 }
 }  // namespace detail
 

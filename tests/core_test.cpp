@@ -9,6 +9,7 @@
 #include <iterator>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -131,6 +132,51 @@ TEST(ParallelFor, AWorkersExceptionReachesTheCaller) {
                                  if (i == 17) throw std::out_of_range("item 17");
                                }),
                std::out_of_range);
+}
+
+// The loops share one pool of workers started once: after the first loop no range runs on a
+// thread that is new (a thread_local flag is fresh on every new thread, as on the threads a
+// per-call fork-join would start).
+TEST(ParallelFor, RunsOnThePoolsThreadsNotOnNewOnes) {
+  thread_local bool seen_before = false;
+  std::atomic<int> fresh{0};
+  auto mark = [&](size_t, size_t, unsigned) {
+    if (!seen_before) ++fresh;
+    seen_before = true;
+  };
+  for (int warm = 0; warm < 20; ++warm) ParallelFor(64, 8, mark);
+  fresh = 0;
+  for (int i = 0; i < 200; ++i) ParallelFor(64, 8, mark);
+  EXPECT_EQ(fresh, 0) << "ranges ran on threads started after the pool";
+  const unsigned hw = std::thread::hardware_concurrency();
+  EXPECT_EQ(detail::PoolWorkers(), hw > 1 ? hw - 1 : 0u);
+}
+
+// A loop inside a loop's range, and loops started from several threads at once, finish: a caller
+// waiting for its ranges runs queued ones itself.
+TEST(ParallelFor, NestedAndConcurrentLoopsFinish) {
+  std::vector<std::atomic<int>> seen(8 * 8 * 50);
+  ParallelFor(8, 8, [&](size_t b, size_t e, unsigned) {
+    for (size_t o = b; o < e; ++o) {
+      ParallelFor(8, 8, [&](size_t ib, size_t ie, unsigned) {
+        for (size_t i = ib; i < ie; ++i) {
+          for (size_t k = 0; k < 50; ++k) ++seen[(o * 8 + i) * 50 + k];
+        }
+      });
+    }
+  });
+  for (size_t i = 0; i < seen.size(); ++i) ASSERT_EQ(seen[i], 1) << i;
+  std::atomic<long> total{0};
+  std::vector<std::thread> callers;
+  for (int c = 0; c < 4; ++c) {
+    callers.emplace_back([&] {
+      for (int rep = 0; rep < 100; ++rep) {
+        ParallelFor(100, 4, [&](size_t b, size_t e, unsigned) { total += static_cast<long>(e - b); });
+      }
+    });
+  }
+  for (std::thread& t : callers) t.join();
+  EXPECT_EQ(total, 4 * 100 * 100);
 }
 
 TEST(ParallelForEach, HandsOutEveryItemOnce) {
