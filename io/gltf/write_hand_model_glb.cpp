@@ -1,6 +1,5 @@
 // WriteHandModelGlb: HandModel -> draco::Scene -> draco::GltfEncoder -> JSON chunk rewrite -> file.
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -10,7 +9,6 @@
 #include <numeric>
 #include <span>
 #include <string>
-#include <thread>
 
 #include <draco/attributes/point_attribute.h>
 #include <draco/compression/draco_compression_options.h>
@@ -23,6 +21,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/hand_joints.h"
+#include "core/parallel_for.h"
 #include "io/gltf/atomic_file.h"
 #include "io/gltf/glb_container.h"
 #include "io/gltf/hand_model_glb.h"
@@ -467,29 +466,13 @@ std::vector<uint8_t> EncodeHandModelGlb(const HandModel& model, const DracoOptio
   std::vector<std::unique_ptr<draco::Mesh>> meshes;
   std::vector<EncodedPart> part_streams(options.compress ? parts : 0);
   if (options.compress) {
-    const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
     const unsigned threads =
-        static_cast<unsigned>(std::min<size_t>(parts, options.encode_threads ? options.encode_threads : cores));
-    std::atomic<size_t> next{0};
-    std::vector<std::exception_ptr> errors(threads);
-    auto worker = [&](unsigned w) {
-      try {
-        for (size_t part; (part = next++) < parts;) {
-          auto mesh = MakeDracoPart(in, normals_in, part_of, static_cast<uint8_t>(part), model.joints.size(), slots, lo, hi);
-          part_streams[part] = EncodePart(*mesh, options, position_bits);
-        }
-      } catch (...) {
-        errors[w] = std::current_exception();
-        next = parts;  // the others stop after their current part
-      }
-    };
-    std::vector<std::thread> pool;
-    for (unsigned w = 1; w < threads; ++w) pool.emplace_back(worker, w);
-    worker(0);
-    for (std::thread& t : pool) t.join();
-    for (const std::exception_ptr& e : errors) {
-      if (e) std::rethrow_exception(e);
-    }
+        static_cast<unsigned>(std::min<size_t>(parts, options.encode_threads ? options.encode_threads : ResolveThreads(0)));
+    // One part at a time to whichever thread is free; after a part's exception no other starts.
+    ParallelForEach(parts, threads, [&](size_t part, unsigned) {
+      auto mesh = MakeDracoPart(in, normals_in, part_of, static_cast<uint8_t>(part), model.joints.size(), slots, lo, hi);
+      part_streams[part] = EncodePart(*mesh, options, position_bits);
+    });
   }
   for (size_t part = 0; part < parts; ++part) {
     auto mesh = options.compress ? StandIn() : MakeDracoPart(in, normals_in, part_of, 0, model.joints.size(), slots, lo, hi);
