@@ -56,14 +56,7 @@ JobCheck FlatCapJob::Validate() const {
   if (!(tolerance > 0)) return {"tolerance: " + std::to_string(tolerance) + ", not > 0"};
   if (!(max_angle_deg > 0 && max_angle_deg < 45)) return {"max_angle_deg: " + std::to_string(max_angle_deg) + ", not in (0, 45)"};
   if (max_candidates < 1) return {"max_candidates: " + std::to_string(max_candidates) + ", not >= 1"};
-  const size_t n = positions.size() / 3;
-  for (size_t k = 0; k < indices.size(); ++k) {
-    if (indices[k] >= n) {
-      return {"indices: triangle " + std::to_string(k / 3) + " uses vertex " + std::to_string(indices[k]) + " of " +
-              std::to_string(n)};
-    }
-  }
-  return {};
+  return CheckTriangleIndices(indices, positions.size() / 3);
 }
 
 void FlatCapJob::Run(unsigned threads) const {

@@ -22,13 +22,7 @@ JobCheck MergeTreeJob::Validate() const {
   if (!include.empty() && include.size() != values.size()) {
     return {"include: " + std::to_string(include.size()) + " flags for " + std::to_string(values.size()) + " values"};
   }
-  for (size_t k = 0; k < indices.size(); ++k) {
-    if (indices[k] >= values.size()) {
-      return {"indices: triangle " + std::to_string(k / 3) + " uses vertex " + std::to_string(indices[k]) + " of " +
-              std::to_string(values.size())};
-    }
-  }
-  return {};
+  return CheckTriangleIndices(indices, values.size());
 }
 
 namespace {

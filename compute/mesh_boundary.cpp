@@ -16,14 +16,7 @@ JobCheck MeshBoundaryJob::Validate() const {
   if (!boundary) return {"boundary: none"};
   if (positions.size() % 3 != 0) return {"positions: " + std::to_string(positions.size()) + " floats, not xyz triples"};
   if (indices.size() % 3 != 0) return {"indices: " + std::to_string(indices.size()) + ", not whole triangles"};
-  const size_t n = positions.size() / 3;
-  for (size_t k = 0; k < indices.size(); ++k) {
-    if (indices[k] >= n) {
-      return {"indices: triangle " + std::to_string(k / 3) + " uses vertex " + std::to_string(indices[k]) + " of " +
-              std::to_string(n)};
-    }
-  }
-  return {};
+  return CheckTriangleIndices(indices, positions.size() / 3);
 }
 
 namespace {

@@ -19,13 +19,7 @@ JobCheck MeshPiecesJob::Validate() const {
     return {"positions: " + std::to_string(positions.size()) + " floats for " + std::to_string(vertex_count) + " vertices"};
   }
   if (!(flat_share >= 0.0 && flat_share <= 1.0)) return {"flat_share: outside 0..1"};
-  for (size_t i = 0; i < indices.size(); ++i) {
-    if (indices[i] >= vertex_count) {
-      return {"indices: triangle " + std::to_string(i / 3) + " uses vertex " + std::to_string(indices[i]) + " of " +
-              std::to_string(vertex_count)};
-    }
-  }
-  return {};
+  return CheckTriangleIndices(indices, vertex_count);
 }
 
 namespace {

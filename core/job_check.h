@@ -3,6 +3,8 @@
 // error message says what is wrong instead of "invalid job".
 #pragma once
 
+#include <cstdint>
+#include <span>
 #include <string>
 
 namespace handrig {
@@ -12,5 +14,17 @@ struct JobCheck {
 
   explicit operator bool() const { return why.empty(); }
 };
+
+// The check every job over a triangle mesh makes: each index names one of vertex_count vertices.
+// The first one that does not is the reason ("indices: triangle 4 uses vertex 9 of 8").
+inline JobCheck CheckTriangleIndices(std::span<const uint32_t> indices, size_t vertex_count) {
+  for (size_t k = 0; k < indices.size(); ++k) {
+    if (indices[k] >= vertex_count) {
+      return {"indices: triangle " + std::to_string(k / 3) + " uses vertex " + std::to_string(indices[k]) + " of " +
+              std::to_string(vertex_count)};
+    }
+  }
+  return {};
+}
 
 }  // namespace handrig
