@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -70,6 +71,42 @@ void ExpectStatsEqual(const nlohmann::json& expected, const nlohmann::json& got,
   }
 }
 
+// Waits (up to 10 s) until a socket is bound to 127.0.0.1:port: /proc/net/udp lists it. A
+// sanitized build on a loaded machine takes longer than a fixed 300 ms to get there, and
+// can-decode installs its stop handlers before it opens its source.
+bool UdpPortBound(int port) {
+  char local[32];
+  std::snprintf(local, sizeof local, "0100007F:%04X", port);
+  for (int i = 0; i < 500; ++i) {
+    std::ifstream table("/proc/net/udp");
+    std::string line;
+    while (std::getline(table, line)) {
+      if (line.find(local) != std::string::npos) return true;
+    }
+    usleep(20000);
+  }
+  return false;
+}
+
+// `handrig can-decode udp:127.0.0.1:PORT --stats STATS` in a child process (stdout to /dev/null),
+// once it has bound its port; -1 (and no child left) where it did not.
+pid_t StartUdpDecoder(int port, const std::string& stats) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const std::string source = "udp:127.0.0.1:" + std::to_string(port);
+    const int null = ::open("/dev/null", O_WRONLY);
+    dup2(null, 1);
+    execl(Bin().c_str(), Bin().c_str(), "can-decode", source.c_str(), "--stats", stats.c_str(), (char*)nullptr);
+    _exit(127);
+  }
+  if (pid > 0 && !UdpPortBound(port)) {
+    kill(pid, SIGKILL);
+    waitpid(pid, nullptr, 0);
+    return -1;
+  }
+  return pid;
+}
+
 TEST_F(CanCli, SimToLogThenDecodeMatchesTruthAndInjectedFaults) {
   const std::string faults = "--loss 0.02 --duplicate 0.02 --reorder 0.02 --corrupt 0.02 --jitter-ms 2 "
                              "--dropout 5:0.4-0.9 --seed 7";
@@ -130,16 +167,8 @@ TEST_F(CanCli, SimToLogThenDecodeMatchesTruthAndInjectedFaults) {
 TEST_F(CanCli, FdSimOverUdpWithSigtermWritesStats) {
   const int port = 20000 + ::getpid() % 20000;
   const std::string stats = Path("udp-stats.json");
-  const pid_t decoder = fork();
-  ASSERT_GE(decoder, 0);
-  if (decoder == 0) {
-    const std::string source = "udp:127.0.0.1:" + std::to_string(port);
-    const int null = ::open("/dev/null", O_WRONLY);
-    dup2(null, 1);
-    execl(Bin().c_str(), Bin().c_str(), "can-decode", source.c_str(), "--stats", stats.c_str(), (char*)nullptr);
-    _exit(127);
-  }
-  usleep(300000);  // let it bind
+  const pid_t decoder = StartUdpDecoder(port, stats);
+  ASSERT_GE(decoder, 0) << "can-decode did not start or bind udp:127.0.0.1:" << port << " within 10 s";
   const int rc = Run("sim --to udp:127.0.0.1:" + std::to_string(port) + " --fd --duration 1 --report " +
                      Path("report.json") + " --loss 0.02 --duplicate 0.02 --reorder 0.02 --corrupt 0.02 --seed 3");
   usleep(300000);  // the last datagrams drain
@@ -154,6 +183,30 @@ TEST_F(CanCli, FdSimOverUdpWithSigtermWritesStats) {
   ExpectStatsEqual(Json(Path("report.json"))["expected_stats"], got, /*timed=*/false);
   EXPECT_EQ(got["transport"]["bad_datagrams"], 0);
   EXPECT_GT(got["transport"]["datagrams"].get<int>(), 200);
+}
+
+// Told to stop while frames wait in its socket (it was descheduled: here SIGSTOP), can-decode
+// decodes them before it exits: every frame the simulator sent is counted.
+TEST_F(CanCli, StoppedDecoderDecodesWhatItsSocketHolds) {
+  const int port = 20000 + (::getpid() + 7919) % 20000;
+  const std::string stats = Path("held-stats.json");
+  const pid_t decoder = StartUdpDecoder(port, stats);
+  ASSERT_GE(decoder, 0) << "can-decode did not start or bind udp:127.0.0.1:" << port << " within 10 s";
+  kill(decoder, SIGSTOP);
+  const int rc = Run("sim --to udp:127.0.0.1:" + std::to_string(port) + " --fd --duration 0.25 --report " + Path("held.json"));
+  kill(decoder, SIGTERM);  // pending until it runs again
+  kill(decoder, SIGCONT);
+  int status = 0;
+  waitpid(decoder, &status, 0);
+  ASSERT_EQ(rc, 0) << err_;
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+  const auto got = Json(stats);
+  const auto expect = Json(Path("held.json"))["expected_stats"];
+  EXPECT_GT(expect["frames"].get<int>(), 50);
+  EXPECT_EQ(got["frames"], expect["frames"]) << got.dump(1);
+  EXPECT_EQ(got["samples"], expect["samples"]);
+  EXPECT_EQ(got["lost"], 0);
 }
 
 TEST_F(CanCli, CapacityTableAndDbc) {

@@ -403,14 +403,20 @@ TEST_F(ServeTest, FloodsAreRateLimitedAndConnectionsBounded) {
   std::this_thread::sleep_for(std::chrono::milliseconds(1100));  // the bucket refills
   EXPECT_EQ(Get(port_, "/health").status, 200);
 
+  // Waits (up to 10 s: a loaded machine) until the server holds `n` connections open.
+  const auto open_becomes = [&](uint64_t n) {
+    for (int i = 0; i < 1000 && server_->stats().open_connections != n; ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    return server_->stats().open_connections;
+  };
   std::vector<int> idle;
   for (int i = 0; i < 8; ++i) idle.push_back(Connect(port_));
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  ASSERT_EQ(open_becomes(8), 8u);
   const Response over = Get(port_, "/health");
   EXPECT_EQ(over.status, 503) << "a ninth connection from one address";
   ::close(idle.back());
   idle.pop_back();
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  ASSERT_EQ(open_becomes(7), 7u);
   EXPECT_EQ(Get(port_, "/health").status, 200) << "a slot freed by a closed connection is usable again";
   for (int fd : idle) ::close(fd);
 }
@@ -427,7 +433,7 @@ std::shared_ptr<LivePose> Pose(uint64_t seq) {
 std::vector<uint64_t> Seqs(const std::string& stream) {
   std::vector<uint64_t> out;
   for (size_t p = stream.find("\"seq\":"); p != std::string::npos; p = stream.find("\"seq\":", p + 1))
-    out.push_back(std::stoull(stream.substr(p + 6)));
+    out.push_back(std::stoull(stream.substr(p + 6, 24)));  // not the rest of a 16 MB stream per pose
   return out;
 }
 
@@ -463,22 +469,25 @@ TEST_F(ServeTest, LiveStreamFansOutNewestFirstAndEnds) {
   for (size_t i = 0; i < clients.size(); ++i) {
     readers.emplace_back([&, i] {
       bool c = false;
-      got[i] = ReadFor(clients[i], std::chrono::seconds(10), &c);
+      got[i] = ReadFor(clients[i], std::chrono::seconds(15), &c);
       closed[i] = c;
     });
   }
-  readers.emplace_back([&] { slow_got = ReadFor(limited, std::chrono::seconds(10)); });
+  readers.emplace_back([&] { slow_got = ReadFor(limited, std::chrono::seconds(15)); });
 
-  // 2 s at 500 Hz, with 16 KiB padded events so the stuck client's socket buffers fill.
+  // 2 s at 500 Hz, with 16 KiB padded events so the stuck client's socket buffers fill; on until
+  // the server has cut the stuck client off (its write timeout is 1.5 s; at most 8 s).
   const std::string pad(16384, 'p');
   const auto t0 = Clock::now();
   uint64_t seq = 0;
-  while (Clock::now() - t0 < std::chrono::seconds(2)) {
+  while (Clock::now() - t0 < std::chrono::seconds(2) ||
+         (server_->stats().live_dropped == 0 && Clock::now() - t0 < std::chrono::seconds(8))) {
     auto p = Pose(++seq);
     p->event.insert(p->event.size() - 1, ": " + pad + "\n");
     hub.Publish(p);
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
+  const double published_s = std::chrono::duration<double>(Clock::now() - t0).count();
   hub.End("test over");
   for (auto& t : readers) t.join();
   for (size_t i = 0; i < clients.size(); ++i) {
@@ -496,8 +505,8 @@ TEST_F(ServeTest, LiveStreamFansOutNewestFirstAndEnds) {
   }
   const std::vector<uint64_t> slow = Seqs(slow_got);
   ::close(limited);
-  EXPECT_GE(slow.size(), 15u);
-  EXPECT_LE(slow.size(), 26u) << "rate=10 over 2 s";
+  EXPECT_GE(slow.size(), static_cast<size_t>(10 * published_s - 5));
+  EXPECT_LE(slow.size(), static_cast<size_t>(10 * published_s + 6)) << "rate=10 over " << published_s << " s";
   EXPECT_GE(server_->stats().live_dropped, 1u) << "the client that stopped reading was dropped";
   ::close(stuck);
   ExpectHealthy("after the live stream");

@@ -56,7 +56,29 @@ std::string SampleJson(const io::SensorSample& s) {
   return j.dump() + "\n";
 }
 
+// SIGINT/SIGTERM end a live capture cleanly: the frames the socket already holds are decoded,
+// statistics are still written. No SA_RESTART, so the wait in Receive() returns at once. Installed
+// before the source opens (a stop while it opens is one too), restored when it goes.
+struct StopOnSignals {
+  struct sigaction old_int{}, old_term{};
+  StopOnSignals() {
+    g_decode_stop = 0;
+    struct sigaction stop{};
+    stop.sa_handler = StopDecode;
+    sigemptyset(&stop.sa_mask);
+    sigaction(SIGINT, &stop, &old_int);
+    sigaction(SIGTERM, &stop, &old_term);
+  }
+  ~StopOnSignals() {
+    sigaction(SIGINT, &old_int, nullptr);
+    sigaction(SIGTERM, &old_term, nullptr);
+  }
+  StopOnSignals(const StopOnSignals&) = delete;
+  StopOnSignals& operator=(const StopOnSignals&) = delete;
+};
+
 void RunDecode(const DecodeArgs& a, Globals& globals) {
+  auto stop_on_signals = std::make_unique<StopOnSignals>();
   // SocketCAN: a receive buffer for half a second of the fully loaded bus, so a reader that is
   // briefly descheduled loses nothing (the kernel's default holds about 270 frames).
   io::SocketCanOptions can;
@@ -75,24 +97,26 @@ void RunDecode(const DecodeArgs& a, Globals& globals) {
   std::vector<io::CanFrame> frames;
   std::vector<io::SensorSample> samples;
 
-  // SIGINT/SIGTERM end a live capture cleanly: statistics are still written. No SA_RESTART,
-  // so the wait in Receive() returns at once.
-  g_decode_stop = 0;
-  struct sigaction stop{}, old_int{}, old_term{};
-  stop.sa_handler = StopDecode;
-  sigemptyset(&stop.sa_mask);
-  sigaction(SIGINT, &stop, &old_int);
-  sigaction(SIGTERM, &stop, &old_term);
 
   const bool live = source->live();
+  size_t drained = 0;  // frames read after SIGINT/SIGTERM
   const auto deadline = std::chrono::steady_clock::now() +
                         std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                             std::chrono::duration<double>(a.duration >= 0 ? a.duration : 1e9));
   int64_t first_ns = -1;
   bool more = true;
-  while (more && !g_decode_stop) {
+  while (more) {
     frames.clear();
-    more = source->Receive(frames, 50);
+    if (g_decode_stop) {
+      // Told to stop: decode what the socket already holds (a reader that trails the bus on a
+      // loaded machine would otherwise drop its backlog), at most one receive buffer's worth.
+      if (!live || drained >= static_cast<size_t>(can.receive_buffer_frames)) break;
+      source->Receive(frames, 0);
+      if (frames.empty()) break;
+      drained += frames.size();
+    } else {
+      more = source->Receive(frames, 50);
+    }
     for (const auto& f : frames) {
       if (!live && a.duration >= 0) {
         if (first_ns < 0) first_ns = f.timestamp_ns;
@@ -110,8 +134,7 @@ void RunDecode(const DecodeArgs& a, Globals& globals) {
     }
     if (live && std::chrono::steady_clock::now() >= deadline) break;
   }
-  sigaction(SIGINT, &old_int, nullptr);
-  sigaction(SIGTERM, &old_term, nullptr);
+  stop_on_signals.reset();
   assembler.Flush();
   if (samples_out) samples_out->Commit();
 
