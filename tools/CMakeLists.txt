@@ -54,13 +54,15 @@ if(HANDRIG_BUILD_BENCHMARKS)
   target_compile_definitions(bench_batch PRIVATE HANDRIG_BIN_PATH="$<TARGET_FILE:handrig>")
   add_dependencies(bench_batch handrig)
   # Playback skinning (LBS, DQS): GPU pass vs a 2-thread CPU loop, per frame and under paced input.
-  add_executable(bench_scan bench/bench_scan.cpp)
-  target_link_libraries(bench_scan PRIVATE handrig_rig handrig_io_mesh CLI11::CLI11 nlohmann_json::nlohmann_json)
-  target_compile_definitions(bench_scan PRIVATE HANDRIG_BIN_PATH="$<TARGET_FILE:handrig>")
-  add_dependencies(bench_scan handrig)
-
   add_executable(bench_skin bench/bench_skin.cpp)
   target_link_libraries(bench_skin PRIVATE handrig_play CLI11::CLI11)
+  # Scan to model against draco_encoder; with --with-others, issue 17's whole table in one run.
+  add_executable(bench_scan bench/bench_scan.cpp)
+  target_link_libraries(bench_scan PRIVATE handrig_rig handrig_io_mesh CLI11::CLI11 nlohmann_json::nlohmann_json)
+  target_compile_definitions(bench_scan PRIVATE HANDRIG_BIN_PATH="$<TARGET_FILE:handrig>"
+                             BENCH_SKIN_PATH="$<TARGET_FILE:bench_skin>" BENCH_RIG_PATH="$<TARGET_FILE:bench_rig>"
+                             BENCH_BATCH_PATH="$<TARGET_FILE:bench_batch>")
+  add_dependencies(bench_scan handrig bench_skin bench_rig bench_batch)
   # handrig serve on loopback: downloads/s vs a bare TCP server, live fan-out latency vs one client.
   add_executable(bench_serve bench/bench_serve.cpp)
   target_link_libraries(bench_serve PRIVATE handrig_serve CLI11::CLI11)
