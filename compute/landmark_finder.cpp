@@ -374,7 +374,8 @@ LandmarkResult LandmarkFinder::FindOnHand(std::span<const float> positions, std:
                              .notes = &diag.notes,
                              .tip_points = &tips.tip_points,
                              .webs = &lines.roots,
-                             .free_parts = &tips.free_parts};
+                             .free_parts = &tips.free_parts,
+                             .fused_thumb_contact = tips.fused_thumb_contact};
   Check(joints_job.Validate(), "joints");
   RunStage(options.mode, "step 2.4 (the finger joints)", [&] { joints_job.Run(); });
   diag.tip_vertex = joints.tips;

@@ -1,5 +1,5 @@
 // Landmarks on test hands from other sources than the generator (tools/testhands: MakeHuman's
-// base human, IWER's WebXR poses). The sets themselves are checked always; the issue 11
+// base human, IWER's WebXR poses, the WebXR Input Profiles' generic hand). The sets themselves are checked always; the issue 11
 // targets are asserted as written (stability <= 0.1 mm, no refusals, tips <= 1.5 mm, joints
 // within 3/5 mm along the finger). Where the current finder misses a target the test is
 // DISABLED_ with the gap in its name and prints what it measures: run them with
@@ -12,6 +12,7 @@
 #include "io/mesh/validate_mesh.h"
 #include "tests/vulkan_test.h"
 #include "tools/testkit/landmark_external.h"
+#include "tools/synth/generate.h"
 #include "tools/synth/loop_subdivision.h"
 #include "tools/testhands/mesh_edit.h"
 #include "tools/testhands/test_hand_sets.h"
@@ -27,7 +28,7 @@ constexpr double kTipTargetMm = 1.5;        // 3-D, against the surface tip
 constexpr double kDistalTargetMm = 3.0;     // DIP/PIP/IP along the finger
 constexpr double kMcpTargetMm = 5.0;        // MCP along the finger
 
-// Small hands (100k-150k vertices), each source open and capped, left and right, and IWER's
+// Small hands (70k-150k vertices), each source open and capped, left and right, and IWER's
 // point pose.
 std::vector<testhands::HandSpec> SmallHands() {
   std::vector<testhands::HandSpec> out;
@@ -60,6 +61,34 @@ std::vector<testhands::HandSpec> SmallHands() {
   m.paper_frame = true;
   m.seed = 8;
   out.push_back({"makehuman", "left-capped-f40-L3-paper", false, m});
+  // The WebXR generic hand at 3 Loop levels (~70k vertices): cut open; capped flat in the paper
+  // frame and posed by its own skin (fingers flexed 15 deg per joint, spread 5); its authored
+  // closed forearm end in centimetres.
+  testhands::WebXRHandOptions w;
+  w.hand = Handedness::Right;
+  w.forearm_mm = 10;
+  w.subdivisions = 3;
+  w.seed = 31;
+  out.push_back({"webxr", "right-open-f10-L3", false, w});
+  w.hand = Handedness::Left;
+  w.forearm_mm = 5;
+  w.capped = true;
+  w.paper_frame = true;
+  w.scale = 1.1;
+  w.flex_deg = 15;
+  w.spread_deg = 5;
+  w.seed = 32;
+  out.push_back({"webxr", "left-capped-f5-flex15-spread5-L3-paper", false, w});
+  w.flex_deg = 0;
+  w.spread_deg = 0;
+  w.hand = Handedness::Right;
+  w.forearm_mm = -1;  // the authored end
+  w.capped = false;
+  w.paper_frame = false;
+  w.scale = 0.9;
+  w.units = Units::Centimetres;
+  w.seed = 33;
+  out.push_back({"webxr", "right-authored-L3-cm", false, w});
   return out;
 }
 
@@ -101,7 +130,7 @@ TEST_P(ExternalHand, IsWellFormed) {
   const testhands::TestHand& h = Hand(GetParam());
   const double mm = MillimetresPerUnit(h.units);
   EXPECT_NO_THROW(io::ValidateMesh(h.mesh, h.name));
-  EXPECT_GE(h.mesh.vertex_count(), 80'000u);
+  EXPECT_GE(h.mesh.vertex_count(), h.source == "webxr" ? 60'000u : 80'000u);  // webxr: 1159 x 4^3, cut
   EXPECT_LE(h.mesh.vertex_count(), 250'000u);
   const auto loops = testhands::BoundaryLoops(h.mesh);
   EXPECT_EQ(loops.size(), h.capped ? 0u : 1u) << "capped scans are closed, open ones have one cut";
@@ -115,14 +144,22 @@ TEST_P(ExternalHand, IsWellFormed) {
   EXPECT_GT(length, 140.0);
   EXPECT_LT(length, 240.0);
   if (h.joints) {
-    // IWER's joints pass the bench's plausibility rules, but for one known difference of
-    // convention: its thumb-metacarpal joint sits ~13 mm distal of the anatomical CMC, so the
-    // thumb's proximal phalanx is as long as its "metacarpal" (ratio ~1.0, published ~0.7).
-    const bench::Plausibility p = bench::CheckPlausibility(h.mesh, *h.joints);
+    // The source's joints pass the bench's plausibility rules, but for known differences of
+    // convention: WebXR's thumb-metacarpal joint sits ~13 mm distal of the anatomical CMC, so the
+    // thumb's proximal phalanx is as long as its "metacarpal" (ratio ~1.0, published ~0.7); the
+    // generic hand's little-finger metacarpal is short (42 mm: ratio 0.83, published at most
+    // 0.81). Its tip joints lie inside the fingertips (distal bones of 12-15 mm, half the
+    // published joint-to-fingertip lengths): checked with the surface tips, as handrig's tips are.
+    std::array<glm::dvec3, kJointCount> joints = *h.joints;
+    if (h.tip_joints_inside) {
+      for (int f = 0; f < kFingerCount; ++f) joints[FingerTipJoint(static_cast<Finger>(f))] = h.surface_tips[f];
+    }
+    const bench::Plausibility p = bench::CheckPlausibility(h.mesh, joints);
     EXPECT_EQ(p.order_violations, 0);
     EXPECT_EQ(p.outside, 0);
     for (const std::string& note : p.notes) {
-      EXPECT_EQ(note.rfind("thumb: bone 2/1", 0), 0u) << "IWER's own joints fail a plausibility rule: " << note;
+      const bool known = note.rfind("thumb: bone 2/1", 0) == 0 || (h.source == "webxr" && note.rfind("little: bone 2/1", 0) == 0);
+      EXPECT_TRUE(known) << h.source << "'s own joints fail a plausibility rule: " << note;
     }
   }
 }
@@ -172,6 +209,24 @@ TEST_P(ExternalHand, Issue11_StableUnderRenumberingAndFileFormats) {
 
 INSTANTIATE_TEST_SUITE_P(Small, ExternalHand, ::testing::Range(0, static_cast<int>(SmallHands().size())), HandName);
 
+// Curled fingers and tips that touch stay refused: IWER's point pose (three fingers curled into
+// the palm) and its pinch (thumb and index tip to tip: four tips on the surface, like a thumb
+// fused along the index, but the index's sections grow from its tip, no fifth below it), the
+// tuning set's two of each.
+class CurledOrPinched : public VulkanTest, public ::testing::WithParamInterface<int> {};
+
+TEST_P(CurledOrPinched, IsRefused) {
+  const testhands::HandSpec spec = testhands::IwerSet()[GetParam()];
+  ASSERT_TRUE(spec.name.rfind("point", 0) == 0 || spec.name.rfind("pinch0.00", 0) == 0) << spec.name;
+  const testhands::TestHand h = testhands::BuildHand(spec);
+  LandmarkFinder finder(&ctx());
+  LandmarkOptions options;
+  options.units = h.units;
+  EXPECT_THROW(finder.Find(h.mesh.positions, h.mesh.indices, options), HandError) << spec.name;
+}
+
+INSTANTIATE_TEST_SUITE_P(IwerTuning, CurledOrPinched, ::testing::Values(1, 2, 5, 6));
+
 // TODO(issue 11): 5 um of jitter still moves joints by 0.07-1.4 mm on these hands (renumbering
 // and the file formats move nothing: asserted above). What remains is discrete (bench_landmarks
 // --stability -v; the generator's worst): where fingers touch, the web below the contact is the
@@ -220,7 +275,9 @@ TEST_P(ExternalHand, DISABLED_Issue11_AcceptedAsTheRightHand) {
   EXPECT_TRUE(r.hand_right);
 }
 
-// TODO(issue 11): thumb tips are 1.9-2.5 mm off on these hands (other tips 0.04-1.0 mm).
+// TODO(issue 11): thumb tips are 1.9-2.5 mm off on the iwer and MakeHuman hands (other tips
+// 0.04-1.0 mm). The WebXR hands' tips, against the surface tip along their skeleton's DIP -> tip
+// direction, are within 1 mm (0.6-3.0 mm for the thumb against FindSurfaceTips' axis instead).
 TEST_P(ExternalHand, DISABLED_Issue11_TipsWithin1_5mm) {
   const bench::ScoredHand& r = Scored(GetParam(), ctx());
   ASSERT_TRUE(r.ok) << r.error;
@@ -231,7 +288,8 @@ TEST_P(ExternalHand, DISABLED_Issue11_TipsWithin1_5mm) {
   }
 }
 
-// TODO(issue 11): MCPs 3-10 mm (and the thumb CMC/MCP more) off along the finger on IWER's hands.
+// TODO(issue 11): MCPs 3-10 mm (and the thumb CMC/MCP more) off along the finger on IWER's hands;
+// on the WebXR generic hand the middle PIP 3-4 mm distal of its skin's joint.
 TEST_P(ExternalHand, DISABLED_Issue11_JointsOnTargetAlongTheFinger) {
   const bench::ScoredHand& r = Scored(GetParam(), ctx());
   ASSERT_TRUE(r.ok) << r.error;
@@ -319,6 +377,55 @@ TEST(MeshEdits, SubdivideCutAndCapAnOctahedron) {
   const double capped = volume(cut);
   EXPECT_GT(capped, 0.0);
   EXPECT_LT(capped, 0.5 * whole);  // less than the half above z = 0
+}
+
+
+// A watertight scan closed right at the wrist, with no forearm: the breadth rises from the cap on
+// (the palm and the thenar flare), and the breadth's knee, a two-segment fit along that rise,
+// fell mid-palm; the forearm cut there took half the palm and the hand was refused ("the
+// thumb's tip lies at the wrist's level": webxr 308 of the tuning set, 403 held back). It is
+// accepted, its wrist near the skin's.
+TEST_F(VulkanTest, CappedAtTheWristWithNoForearmIsAccepted) {
+  const testhands::HandSpec spec = testhands::WebXRSet()[7];
+  ASSERT_NE(spec.name.find("capped-f0"), std::string::npos) << spec.name;
+  ASSERT_FALSE(spec.held_back);
+  const testhands::TestHand h = testhands::BuildHand(spec);
+  LandmarkFinder finder(&ctx());
+  LandmarkOptions options;
+  options.units = h.units;
+  LandmarkResult r;
+  ASSERT_NO_THROW(r = finder.Find(h.mesh.positions, h.mesh.indices, options)) << spec.name;
+  const double mm = MillimetresPerUnit(h.units);
+  EXPECT_LT(glm::length(r.landmarks.joints[0] - (*h.joints)[0]) * mm, 6.0);
+}
+
+// The breadth's knee is read from the sections that are whole, and a first fit that fell
+// mid-palm on a flaring stub no longer sets the forearm aside for the refit of the axes (capped
+// hands of the bench with 18-36 mm of forearm: wrists 4.3-5.4 mm off before, 0.3-1.3 after). The
+// bench's hand of seed 1038 (smooth, low-polygon, bones varied) capped with no forearm, 15 and
+// 40 mm of it gives one wrist within a few mm, on the truth. (Cut open with 15 mm of forearm
+// its wrist lies 5-7 mm proximal, before and after: there the proportions, which this hand's
+// varied bones mislead, take part; JointsJob.)
+TEST_F(VulkanTest, WristDoesNotFollowTheCut) {
+  LandmarkFinder finder(&ctx());
+  std::vector<glm::dvec3> wrists;
+  for (const double forearm : {0.0, 15.0, 40.0}) {
+    synth::HandParams p = bench::WideHand(5, 80'000, 1000);
+    ASSERT_EQ(p.seed, 1038u);
+    p.forearm_mm = forearm;
+    p.capped = true;
+    const auto g = synth::GenerateHand(p);
+    const LandmarkResult r = finder.Find(g.mesh.positions, g.mesh.indices, {});
+    // In the hand's own frame (the random placement is the same for every forearm).
+    const glm::dvec3 w = glm::dvec3(g.truth->to_paper_frame * glm::dvec4(r.landmarks.joints[0], 1.0));
+    const glm::dvec3 t = glm::dvec3(g.truth->to_paper_frame * glm::dvec4(g.truth->joints[0], 1.0));
+    std::printf("forearm %.0f mm, capped: wrist %.2f mm from the truth (z %+.2f)\n", forearm, glm::length(w - t), w.z - t.z);
+    EXPECT_LT(glm::length(w - t), 3.0) << "forearm " << forearm;
+    wrists.push_back(w);
+  }
+  for (const glm::dvec3& a : wrists) {
+    for (const glm::dvec3& b : wrists) EXPECT_LT(glm::length(a - b), 3.5);
+  }
 }
 
 }  // namespace

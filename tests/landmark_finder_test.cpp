@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <limits>
+#include <ostream>
+#include <utility>
 
 #include "tests/vulkan_test.h"
 #include "tools/testkit/landmark_accuracy.h"
@@ -101,6 +103,44 @@ TEST_P(AdductedThumbOnTouchingFingers, IsFoundAsTheThumb) {
 }
 
 INSTANTIATE_TEST_SUITE_P(WideSet, AdductedThumbOnTouchingFingers, ::testing::Values(2, 16));
+
+// A thumb laid fully along the index with its tip fused to the index's side (seeds 2024 and 2192
+// of the draw from 2000, both --thumb-adduction 1): the tip merges into the index within a
+// millimetre of its Hand norm, so the surface showed four tips and the hands were refused.
+// The thumb is found where the index's sections about the origin grow by a fifth or more within
+// 2 mm (compute/landmark_stages/fused_thumb.cpp). Its profile holds the index's skin on the side
+// towards it: the IP and MCP come from the prior and the thumb's own side (joints.cpp).
+struct FusedThumbCase {
+  int index = 0, seed_base = 0;
+  double ip_mm = 0, mcp_mm = 0;  // bounds on the thumb's IP and MCP errors (3-D)
+};
+void PrintTo(const FusedThumbCase& c, std::ostream* os) { *os << "WideHand(" << c.index << ", " << c.seed_base << ")"; }
+
+class ThumbFusedAlongTheIndex : public VulkanTest, public ::testing::WithParamInterface<FusedThumbCase> {};
+
+TEST_P(ThumbFusedAlongTheIndex, IsFoundWhereTheIndexSectionsGrow) {
+  LandmarkFinder finder(&ctx());
+  const auto params = bench::WideHand(GetParam().index, 200'000, GetParam().seed_base);
+  ASSERT_GE(params.thumb_adduction, 1.0) << bench::HandVariantName(params);
+  const bench::HandResult r = bench::EvaluateHand(params, finder, {});
+  ASSERT_TRUE(r.ok) << bench::HandVariantName(params) << ": " << r.error;
+  EXPECT_TRUE(r.hand_right);
+  for (int j = 0; j < kJointCount; ++j) EXPECT_TRUE(std::isfinite(r.joints[j].full)) << kJointNames[j];
+  // Measured 3.2 and 1.9 mm in 3-D (2.4 and 1.9 before the IP and MCP moved); the other tips 0.1-0.6.
+  EXPECT_LE(r.joints[FingerTipJoint(Finger::Thumb)].full, 3.5) << "thumb tip (3-D)";
+  for (int f = 1; f < kFingerCount; ++f) {
+    const int tip = FingerTipJoint(static_cast<Finger>(f));
+    EXPECT_LE(r.joints[tip].full, 1.5) << kJointNames[tip];
+  }
+  // The IP measured 3.9 and 6.5 mm (8.4 and 9.7 from the profile's mixed cue and centre), the MCP
+  // 5.9 and 8.3 (9.0 and 7.0).
+  const int first = FingerFirstJoint(Finger::Thumb);
+  EXPECT_LE(r.joints[first + 2].full, GetParam().ip_mm) << "thumb IP (3-D)";
+  EXPECT_LE(r.joints[first + 1].full, GetParam().mcp_mm) << "thumb MCP (3-D)";
+}
+
+INSTANTIATE_TEST_SUITE_P(WideSets, ThumbFusedAlongTheIndex,
+                         ::testing::Values(FusedThumbCase{3, 2000, 5.0, 7.0}, FusedThumbCase{27, 2000, 7.5, 9.5}));
 
 // Fingers pressed together down to a thick palm (seeds 2066 and 2325 of a second wide draw, base
 // 2000): the seam between index and middle is a groove whose section thickens to the palm's only

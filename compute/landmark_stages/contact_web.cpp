@@ -23,7 +23,7 @@ uint32_t WebBelowContact(std::span<const float> framed, const ContactWebQuery& q
   dvec3 along = contact - q.origin;
   if (glm::length(along) < 1e-6) return UINT32_MAX;
   along = glm::normalize(along);
-  const dvec3 ta = P(q.tips[q.a]), tb = P(q.tips[q.b]);
+  const dvec3 ta = q.across_points ? q.across_from : P(q.tips[q.a]), tb = q.across_points ? q.across_to : P(q.tips[q.b]);
   dvec3 across = (tb - ta) - glm::dot(tb - ta, along) * along;
   if (glm::length(across) < 1e-6) return UINT32_MAX;
   across = glm::normalize(across);

@@ -21,6 +21,8 @@ struct ContactWebQuery {
   dvec3 origin{0.0};               // Hand-norm origin: the fingers' distal axes start towards it
   double hand_scale_mm = 190;      // the hand's size (the largest Hand norm): reach and widths scale with it
   double band_mm = 0.5;            // half-width of the section band about the bisecting plane (about an edge)
+  bool across_points = false;      // the direction across the fingers from across_from to across_to, not from tip a to tip b
+  dvec3 across_from{0.0}, across_to{0.0};  // (finger a's side, finger b's side) where across_points
 };
 
 // The web vertex below the contact, or UINT32_MAX where the section shows no slot (the fingers

@@ -19,6 +19,9 @@ namespace handrig::stages {
 namespace {
 constexpr double kWholeSectionMm = 10.0;  // distance from a scan's end to its first section not cut obliquely
 constexpr double kRatioMcpSpread = 0.17;  // sd of the MCP from the phalanx ratio alone, in proximal phalanx lengths
+// A fused thumb's radius at its IP, in lengths of its distal phalanx as the hand's size gives it
+// (seed 2024 of the second wide draw: 9.8 mm of 26.1; 0.3-0.45 changed its IP by 0.6 mm).
+constexpr double kFusedThumbRadius = 0.375;
 }  // namespace
 
 JobCheck JointsJob::Validate() const {
@@ -39,6 +42,9 @@ JobCheck JointsJob::Validate() const {
         fp.count.size() != fp.bins) {
       return {"fingers: finger " + std::to_string(f) + "'s profile arrays are not one per bin (" + std::to_string(fp.bins) + ")"};
     }
+  }
+  if (fused_thumb_contact != UINT32_MAX && fused_thumb_contact >= n) {
+    return {"fused_thumb_contact: vertex " + std::to_string(fused_thumb_contact) + " of " + std::to_string(n)};
   }
   return webs ? CheckFingerVertices("webs", *webs, n) : JobCheck{};
 }
@@ -132,6 +138,8 @@ void JointsJob::Run() const {
     if (notes) notes->push_back(s);
   };
   auto& joints = out.joints;
+  // Where the tips' refinement along the distal phalanx starts (the DIP, the thumb's IP centre).
+  std::array<dvec3, 5> tip_from{};
   dvec3& wrist = out.wrist;
   out.tips = tips;
   out.wrist_from_proportions = false;
@@ -146,7 +154,9 @@ void JointsJob::Run() const {
   };
   wrist = wrist_at(knee_z);
   auto touching = [&](int f) { return free_parts && !(*free_parts)[f].empty(); };
-  for (int f = 0; f < 5; ++f) {
+  // The thumb last: where it is fused along the index, the index's joints tell which side of the
+  // thumb's profile is the index's skin.
+  for (const int f : {1, 2, 3, 4, 0}) {
     FingerProfile& fp = (*fingers)[f];
     const ProfileAxis& ax = fp.axis;
     const uint32_t bins = fp.bins;
@@ -156,6 +166,21 @@ void JointsJob::Run() const {
     const double s_tip = glm::dot(tip - o, a);
     const double line = std::max(1.0, s_tip);
     auto s_of = [&](int b) { return ax.s_min + (b + 0.5) * ds; };
+    // A thumb fused along the index lies against the index's side with its tip at about the
+    // index's PIP: the index's skin fills its profile on the side towards it (from the tip
+    // across to the index's centre line, perpendicular to the thumb's line), so neither that
+    // silhouette nor a crease between the two sides is the thumb's.
+    const bool fused = f == 0 && fused_thumb_contact != UINT32_MAX;
+    double away_t = 0, away_w = 0;  // from the index towards the thumb, in the profile's (t, w)
+    if (fused) {
+      // The index's centre line nearest the thumb's tip: its proximal phalanx, MCP to PIP.
+      const dvec3 m = joints[1][0], pip = joints[1][2];
+      const double u = std::clamp(glm::dot(tip - m, pip - m) / std::max(1e-9, glm::dot(pip - m, pip - m)), 0.0, 1.0);
+      const dvec3 d = tip - (m + u * (pip - m));
+      away_t = glm::dot(d, t);
+      away_w = glm::dot(d, w);
+    }
+    const bool away_in_t = std::abs(away_t) >= std::abs(away_w);
     auto bin_of = [&](double s) { return std::clamp(static_cast<int>((s - ax.s_min) / ds), 0, static_cast<int>(bins) - 1); };
 
     // Finger norm along the Finger boundary: dorsal D(s) = t_max and palmar P(s) = -t_min, the
@@ -273,6 +298,7 @@ void JointsJob::Run() const {
     // Joint positions along the finger (s), proximal first: [0] MCP (thumb CMC), [1] PIP (thumb
     // MCP), [2] DIP (thumb IP).
     std::array<double, 3> sj{};
+    double s_ip_cue = 0;  // the thumb's IP by its profile's cue
     if (f > 0) {
       // DIP and PIP: creases/knuckles within windows around the anatomical priors, measured
       // from the tip by the phalanges' lengths for this hand's size (not as fractions of the
@@ -313,11 +339,16 @@ void JointsJob::Run() const {
       // by the MCP crease nearby; CMC from the MCP by the metacarpal/proximal ratio.
       const double dp = kDistalLength[0] * hand_scale;
       const double s_ip_prior = s_tip - dp;
-      sj[2] = placed(best_cue(s_tip - 1.25 * dp, s_tip - 0.75 * dp), s_ip_prior, &weight[2]);
+      // Fused along the index, the profile's cue mixes the index's skin with the thumb's (the
+      // index's dorsal silhouette ending read as a crease 5 mm from the IP): the prior.
+      double cue_weight = 0;
+      s_ip_cue = placed(best_cue(s_tip - 1.25 * dp, s_tip - 0.75 * dp), s_ip_prior, &cue_weight);
+      sj[2] = fused ? s_ip_prior : s_ip_cue;
+      if (!fused) weight[2] = cue_weight;
       const double pp_prior = kThumbProximalToDistal * dp;
       const double pp = std::clamp(kThumbProximalToDistal * (s_tip - sj[2]), 0.8 * pp_prior, 1.25 * pp_prior);
       const double s_mcp_ratio = sj[2] - pp;
-      sj[1] = placed(best_cue(s_mcp_ratio - 0.15 * pp, s_mcp_ratio + 0.15 * pp), s_mcp_ratio, &weight[1]);
+      sj[1] = fused ? s_mcp_ratio : placed(best_cue(s_mcp_ratio - 0.15 * pp, s_mcp_ratio + 0.15 * pp), s_mcp_ratio, &weight[1]);
       sj[0] = sj[1] - kThumbMetacarpalToProximal * (sj[2] - sj[1]);
     }
 
@@ -337,22 +368,39 @@ void JointsJob::Run() const {
       *tc = n ? st / n : 0;
       *wc = n ? sw / n : 0;
     };
+    // A fused thumb's centre: its radius in from its own side's silhouette, the side away from
+    // the index (across the other way the section's middle, as for any finger).
+    const double fused_radius = kFusedThumbRadius * kDistalLength[0] * hand_scale;
     auto centre_at = [&](double s) {
       double tc = 0, wc = 0;
       section_centre(s, &tc, &wc);
+      if (fused) {
+        const std::vector<float>& side = away_in_t ? (away_t < 0 ? fp.t_min : fp.t_max) : (away_w < 0 ? fp.w_min : fp.w_max);
+        const double inward = (away_in_t ? away_t : away_w) < 0 ? fused_radius : -fused_radius;
+        const int b0 = bin_of(s);
+        double sum = 0;
+        int n = 0;
+        for (int k = -2; k <= 2; ++k) {
+          const int bb = b0 + k;
+          if (bb < 0 || bb >= static_cast<int>(bins) || !ok[bb]) continue;
+          sum += side[bb];
+          ++n;
+        }
+        if (n) (away_in_t ? tc : wc) = sum / n + inward;
+      }
       return o + s * a + tc * t + wc * w;
     };
     // The direction of the back of the finger over [s_lo, s_hi], in the finger's (axis, t) plane:
     // the dorsal silhouette is the finger's own skin right up to the knuckle, while the palmar
     // one turns into the web and the palm.
-    auto dorsal_direction = [&](double s_lo, double s_hi) {
+    auto dorsal_direction = [&](double s_lo, double s_hi, const std::vector<float>& silhouette) {
       double n = 0, ms = 0, mt = 0;
       for (uint32_t bb = 0; bb < bins; ++bb) {
         const double sb = s_of(bb);
         if (sb < s_lo || sb > s_hi || !ok[bb]) continue;
         n += 1;
         ms += sb;
-        mt += fp.t_max[bb];
+        mt += silhouette[bb];
       }
       if (n < 4) return a;
       ms /= n;
@@ -362,7 +410,7 @@ void JointsJob::Run() const {
         const double sb = s_of(bb);
         if (sb < s_lo || sb > s_hi || !ok[bb]) continue;
         sxx += (sb - ms) * (sb - ms);
-        sxt += (sb - ms) * (fp.t_max[bb] - mt);
+        sxt += (sb - ms) * (silhouette[bb] - mt);
       }
       return glm::normalize(a + (sxx > 1e-9 ? sxt / sxx : 0.0) * t);
     };
@@ -378,7 +426,7 @@ void JointsJob::Run() const {
       const double pp_prior = kProximalToMiddle[f] * kMiddleLength[f] * hand_scale;
       const double pp = std::clamp(kProximalToMiddle[f] * glm::length(in_plane(dip - pip)), 0.88 * pp_prior, 1.12 * pp_prior);
       const double s_lo = sj[1] - 0.75 * pp, s_hi = sj[1] - 0.15 * pp;
-      dvec3 dir = dorsal_direction(s_lo, s_hi);
+      dvec3 dir = dorsal_direction(s_lo, s_hi, fp.t_max);
       if (glm::dot(dir, a) < std::cos(45.0 * kPi / 180.0)) dir = a;
       // The webs say where the MCP lies independently of the PIP and DIP: each lies a share of the
       // proximal phalanx distal of it (kWebAboveMcp, spread kWebAboveMcpSpread, 0.09-0.18),
@@ -408,10 +456,22 @@ void JointsJob::Run() const {
       sj[0] = glm::dot(joints[f][0] - o, a);
     } else {
       const dvec3 ip = centre_at(sj[2]);
+      // A fused thumb's tip is refined from its section's middle, as before the IP was placed on
+      // its own side: from there the tips came out 0.9-3.2 mm off on the six such hands looked at,
+      // from the IP 1.7-4.6.
+      if (fused) {
+        double tc = 0, wc = 0;
+        section_centre(s_ip_cue, &tc, &wc);
+        tip_from[f] = o + s_ip_cue * a + tc * t + wc * w;
+      } else {
+        tip_from[f] = ip;
+      }
       auto in_plane = [&](const dvec3& v) { return v - glm::dot(v, w) * w; };
       const double pp = kThumbProximalToDistal * glm::length(in_plane(tip - ip));
       const double s_lo = sj[2] - 0.75 * pp, s_hi = sj[2] - 0.15 * pp;
-      dvec3 dir = dorsal_direction(s_lo, s_hi);
+      // A fused thumb's back may be the index's: the silhouette on its own side, or the line.
+      dvec3 dir = !fused ? dorsal_direction(s_lo, s_hi, fp.t_max)
+                  : away_in_t ? dorsal_direction(s_lo, s_hi, away_t < 0 ? fp.t_min : fp.t_max) : a;
       if (glm::dot(dir, a) < std::cos(45.0 * kPi / 180.0)) dir = a;  // an implausible bend: trust the axis
       dvec3 mcp = ip - pp * dir;
       const double shift = sj[1] - glm::dot(mcp - o, a);
@@ -482,7 +542,7 @@ void JointsJob::Run() const {
     std::array<dvec3, 5> dip{}, dir{};
     std::array<double, 5> reach{};
     for (int f = 0; f < 5; ++f) {
-      dip[f] = joints[f][2];
+      dip[f] = f == 0 ? tip_from[0] : joints[f][2];
       // The distal phalanx's axis: from the DIP (IP) centre to the section centre near the tip.
       const FingerProfile& fp = (*fingers)[f];
       const ProfileAxis& ax = fp.axis;

@@ -42,6 +42,8 @@ struct JointsJob {
                                                                  // the webs among them place the finger MCPs along the finger
   const std::array<std::vector<uint32_t>, 5>* free_parts = nullptr;  // optional (TipsAndWebsJob): a finger with a free part touches
                                                                       // a neighbour, so its webs are only where the contact ends
+  uint32_t fused_thumb_contact = UINT32_MAX;      // optional (TipsAndWebsJob): the seam where a thumb fused along the index
+                                                  // touches it; its profile then holds the index's skin on that side
 
   JobCheck Validate() const;
   void Run() const;

@@ -13,6 +13,7 @@
 #include "compute/moments.h"
 #include "core/huge_pages.h"
 #include "compute/landmark_stages/contact_web.h"
+#include "compute/landmark_stages/fused_thumb.h"
 #include "compute/landmark_stages/soft_peak.h"
 #include "compute/merge_tree.h"
 #include "compute/peaks.h"
@@ -120,6 +121,8 @@ void TipsAndWebsJob::Run() const {
   std::array<uint32_t, 4> root_v{};
   std::array<bool, 4> root_found{};
   bool tips_found = false;
+  int fused_end = -1;  // the row's end (0 or 4) where a thumb fused along the index was found
+  uint32_t fused_contact = UINT32_MAX;  // its seam with the index at its tip
 
   // Default mode: tips and webs on the surface itself. Sweeping the Hand norm down, fingertips
   // are born as the most persistent maxima and webs are the saddles where two fingers' components
@@ -175,20 +178,60 @@ void TipsAndWebsJob::Run() const {
       spdlog::debug("surface maximum {}: key {:.3f} norm {:.1f} persistence {:.1f}", k, Key(P(candidates[k].second)),
                     norms[candidates[k].second], std::min(candidates[k].first, 1e9f));
     }
-    if (candidates.size() < 5) not_a_hand(candidates.size(), "the surface");
-    if (candidates.size() > 5 && candidates[4].first < spread_persistence && candidates[5].first > 0.5 * candidates[4].first) {
-      throw HandError("the fingertips are ambiguous: the fifth most distinct tip (" +
-                      std::to_string(int(std::lround(candidates[4].first))) + " mm above where it joins a neighbour) " +
-                      "is not clearly more distinct than the sixth (" +
-                      std::to_string(int(std::lround(candidates[5].first))) + " mm)" + strategy->few_tips_advice);
-    }
-    if (candidates.size() > 5 && candidates[5].first > 0.5 * std::min(candidates[4].first, 1e9f) &&
-        candidates[5].first > 15.0) {
-      not_a_hand(candidates.size(), "the surface");
-    }
+    // Four tips: a thumb fused along the index shows none (its tip merges into the index within
+    // a millimetre of its Hand norm). Where one end finger's sections grow by a thumb's below its
+    // tip and the other's do not, that is the thumb (compute/landmark_stages/fused_thumb.cpp).
     std::vector<uint32_t> chosen;
-    for (int k = 0; k < 5; ++k) chosen.push_back(candidates[k].second);
-    std::sort(chosen.begin(), chosen.end(), [&](uint32_t a, uint32_t b) { return Key(P(a)) < Key(P(b)); });
+    FusedThumb fused;
+    if (candidates.size() == 4) {
+      std::vector<uint32_t> four;
+      for (int k = 0; k < 4; ++k) four.push_back(candidates[k].second);
+      std::sort(four.begin(), four.end(), [&](uint32_t a, uint32_t b) { return Key(P(a)) < Key(P(b)); });
+      const auto merges4 = MergesBetween(tree, four);
+      int found = 0, end = -1;
+      FusedThumb hit;
+      for (int side = 0; side < 2; ++side) {
+        const int e = side == 0 ? 0 : 3, nb = side == 0 ? 1 : 2;
+        // Followed down to just above where the end finger joins its neighbour.
+        float floor = 0.25f * top;
+        for (const ChosenMerge& m : merges4) {
+          const uint32_t a = 1u << e, b = 1u << nb;
+          if (((m.left & a) && (m.right & b)) || ((m.left & b) && (m.right & a))) floor = std::max(floor, norms[m.saddle] + 0.1f);
+        }
+        std::vector<uint32_t> others;
+        for (int g = 0; g < 4; ++g) {
+          if (g != e) others.push_back(four[g]);
+        }
+        const FusedThumb ft = FindFusedThumb(framed, indices, norms,
+                                             {.end_tip = four[e], .other_tips = others, .floor = floor, .origin = origin, .hand_scale_mm = top});
+        if (ft.tip == UINT32_MAX) continue;
+        ++found;
+        hit = ft;
+        end = side == 0 ? 0 : 4;
+      }
+      // Exactly one end of the row shows it; then chosen holds the five, the thumb at its end.
+      if (found != 1) not_a_hand(candidates.size(), "the surface");
+      fused = hit;
+      fused_end = end;
+      fused_contact = hit.contact;
+      chosen = four;
+      if (end == 0) chosen.insert(chosen.begin(), hit.tip);
+      else chosen.push_back(hit.tip);
+    } else {
+      if (candidates.size() < 5) not_a_hand(candidates.size(), "the surface");
+      if (candidates.size() > 5 && candidates[4].first < spread_persistence && candidates[5].first > 0.5 * candidates[4].first) {
+        throw HandError("the fingertips are ambiguous: the fifth most distinct tip (" +
+                        std::to_string(int(std::lround(candidates[4].first))) + " mm above where it joins a neighbour) " +
+                        "is not clearly more distinct than the sixth (" +
+                        std::to_string(int(std::lround(candidates[5].first))) + " mm)" + strategy->few_tips_advice);
+      }
+      if (candidates.size() > 5 && candidates[5].first > 0.5 * std::min(candidates[4].first, 1e9f) &&
+          candidates[5].first > 15.0) {
+        not_a_hand(candidates.size(), "the surface");
+      }
+      for (int k = 0; k < 5; ++k) chosen.push_back(candidates[k].second);
+      std::sort(chosen.begin(), chosen.end(), [&](uint32_t a, uint32_t b) { return Key(P(a)) < Key(P(b)); });
+    }
     for (int f = 0; f < 5; ++f) tip_v[f] = chosen[f];
     tips_found = true;
     const auto merges = MergesBetween(tree, chosen);
@@ -241,6 +284,32 @@ void TipsAndWebsJob::Run() const {
       } else {
         note("two fingers touch down to the palm: their web is the contact's (no slot between them)");
       }
+    }
+    // The fused thumb's web: below its contact with the index, as for fingers that touch (the
+    // seam test: without a web below the seam it is no thumb, and the hand is refused as before).
+    if (fused_end >= 0) {
+      const int f = fused_end == 0 ? 0 : 3;
+      if (band_mm < 0) band_mm = 0.75 * MeanEdgeLength(framed, indices, 1.0, 0);
+      ContactWebQuery query;
+      for (int g = 0; g < 5; ++g) query.tips[g] = chosen[g];
+      query.a = f;
+      query.b = f + 1;
+      query.contact = fused.contact;
+      query.origin = origin;
+      query.hand_scale_mm = top;
+      query.band_mm = std::max(0.3, band_mm);
+      // Across the two from the thumb's tip to the finger's centre level with it: the index's own
+      // tip lies far distal of the thumb's, so the two tips give no direction across.
+      query.across_from = fused_end == 0 ? P(fused.tip) : fused.finger_centre;
+      query.across_to = fused_end == 0 ? fused.finger_centre : P(fused.tip);
+      query.across_points = true;
+      const uint32_t web = WebBelowContact(framed, query);
+      spdlog::debug("fused thumb: web below its contact {}", web == UINT32_MAX ? std::string("not found") : fmt::format("{:.1f} mm lower", norms[fused.contact] - norms[web]));
+      if (web == UINT32_MAX) not_a_hand(4, "the surface");
+      root_v[f] = web;
+      root_found[f] = true;
+      web_below_contact[f] = true;
+      note("the thumb lies along the index with its tip fused to it: found where the index's sections grow by the thumb's, its web below the contact");
     }
     // A weak tip (less distinct than a spread finger's) is a finger pressed against a neighbour
     // only where the seam between them ends at a web; otherwise it is a bump on a curled finger
@@ -321,8 +390,10 @@ void TipsAndWebsJob::Run() const {
                         0.5 * (tip4 - tip0) / (0.1 * typical);
   spdlog::debug("thumb side: tip gaps {:.3f} {:.3f}, webs {:.1f} {:.1f}, tips {:.1f} {:.1f} mm from the origin, radii {:.1f} {:.1f}: score {:.2f}",
                 gap0, gap4, web0, web3, tip0, tip4, width0, width4, score0);
-  const bool thumb_first = score0 >= 0;
-  if (std::abs(score0) < 0.3) note("the thumb was told from the little finger by a small margin");
+  // A fused thumb was found at its end of the row by the sections (its tip's key lies within
+  // the index's, so the gap says nothing).
+  const bool thumb_first = fused_end >= 0 ? fused_end == 0 : score0 >= 0;
+  if (fused_end < 0 && std::abs(score0) < 0.3) note("the thumb was told from the little finger by a small margin");
 
   // Outer roots (paper step 1.5): as many boundary samples beyond the tip as from the inner
   // root to the tip.
@@ -349,6 +420,7 @@ void TipsAndWebsJob::Run() const {
   std::array<uint32_t, 5> order{};
   for (int i = 0; i < 5; ++i) order[i] = thumb_first ? i : 4 - i;
   const uint32_t first_outer_v = envelope_vertex[outer_first], last_outer_v = envelope_vertex[outer_last];
+  result.fused_thumb_contact = fused_end >= 0 ? fused_contact : UINT32_MAX;
   for (int f = 0; f < 5; ++f) {
     const int k = static_cast<int>(order[f]);  // boundary position of finger f
     result.tips[f] = tip_v[k];
@@ -368,6 +440,9 @@ void TipsAndWebsJob::Run() const {
     constexpr double kTauMm = 0.3;     // norms this far below the peak weigh 1/e
     const auto near = VerticesNear(framed, result.tip_points, 1.5 * kWindowMm);
     for (int f = 0; f < 5; ++f) {
+      // A fused thumb's tip lies where its section leaves the index's, below the index's side:
+      // the Hand norm's peak about it is on the index.
+      if (f == 0 && fused_end >= 0) continue;
       std::vector<double> values(near[f].size());
       for (size_t k = 0; k < values.size(); ++k) values[k] = norms[near[f][k]];
       const SoftPeak peak = SoftPeakOf(framed, near[f], values, result.tip_points[f], kWindowMm, kTauMm);

@@ -21,6 +21,7 @@ struct TipsAndWebsOutput {
   std::array<std::array<uint32_t, 2>, 5> roots{};  // per finger its two root vertices, radial (thumb) side first
   double surface_extrema_ms = -1;                  // time of the surface's merge tree (-1: not run)
   std::array<std::vector<uint32_t>, 5> free_parts;  // per finger touching a neighbour: its part above the contact (sorted; else empty)
+  uint32_t fused_thumb_contact = UINT32_MAX;        // a thumb fused along the index: a vertex of the seam at its tip (else UINT32_MAX)
 };
 
 struct TipsAndWebsJob {

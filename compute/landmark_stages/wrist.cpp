@@ -11,7 +11,7 @@
 
 namespace handrig::stages {
 
-WristFit FindWrist(std::span<const float> positions, const StagePasses& passes, const glm::dmat4& frame) {
+WristFit FindWrist(std::span<const float> positions, const StagePasses& passes, const glm::dmat4& frame, bool whole_sections) {
   WristFit fit;
   // The occupied range along z, from the subsample.
   const auto [lo, hi] = RangeAlong(positions, dvec3(frame[0][2], frame[1][2], frame[2][2]), frame[3][2], passes.threads);
@@ -29,20 +29,20 @@ WristFit FindWrist(std::span<const float> positions, const StagePasses& passes, 
   }
   // Two-segment fit over [first, bmax]: for each breakpoint k, least squares of a line on each
   // side through the common value at k (solved as a linear model with a hinge).
-  int knee = a.first;
-  double best = 1e300;
-  std::vector<int> idx;
-  for (int b = a.first; b <= bmax; ++b) {
-    if (sok[b]) idx.push_back(b);
-  }
-  if (idx.size() >= 6) {
+  struct Hinge {
+    int knee = -1;
+    double c[3] = {0, 0, 0};  // value at the knee, slope before it, change of slope after it (per bin)
+  };
+  auto fit_hinge = [&](const std::vector<int>& idx) {
+    Hinge h;
+    double best = 1e300;
     for (size_t kk = 2; kk + 2 < idx.size(); ++kk) {
       const double zk = idx[kk];
       // Model: B = c0 + c1 (z - zk) + c2 max(0, z - zk).
       double A[3][3] = {}, r[3] = {};
       for (int b : idx) {
-        const double u = b - zk, h = std::max(0.0, u);
-        const double f[3] = {1, u, h};
+        const double u = b - zk, hu = std::max(0.0, u);
+        const double f[3] = {1, u, hu};
         for (int i = 0; i < 3; ++i) {
           r[i] += f[i] * br[b];
           for (int j = 0; j < 3; ++j) A[i][j] += f[i] * f[j];
@@ -72,10 +72,60 @@ WristFit FindWrist(std::span<const float> positions, const StagePasses& passes, 
       // The palm side must rise faster than the wrist side.
       if (c[2] > 0 && err < best) {
         best = err;
-        knee = idx[kk];
+        h.knee = idx[kk];
+        for (int i = 0; i < 3; ++i) h.c[i] = c[i];
       }
     }
+    return h;
+  };
+  std::vector<int> idx;
+  for (int b = a.first; b <= bmax; ++b) {
+    if (sok[b]) idx.push_back(b);
   }
+  Hinge h = idx.size() >= 6 ? fit_hinge(idx) : Hinge{};
+  if (h.knee >= 0) {
+    // The first sections at a cut or a cap are partial where the cut is oblique to z or the
+    // end rounded: they read narrow and pulled the wrist-side line up, so the knee moved
+    // distally with the forearm kept (issue 11). The run of sections from the end, within
+    // kPartialEndMm of it, that lie below the fit by more than kPartialBelowMm is left out and
+    // the fit run again; only where the knee lies within kPartialReachMm of the end: before a
+    // long forearm the end's few sections weigh little, and leaving them out only moved the
+    // hinge between fits nearly as good (2 mm on a 143 mm forearm, whose thumb then read out of
+    // order).
+    constexpr double kPartialEndMm = 12.0, kPartialBelowMm = 2.0, kPartialReachMm = 60.0;
+    size_t skip = 0;
+    for (; skip < idx.size(); ++skip) {
+      const int b = idx[skip];
+      const double u = b - h.knee;
+      const double model = h.c[0] + h.c[1] * u + h.c[2] * std::max(0.0, u);
+      if (!((b - a.first) * a.dz < kPartialEndMm && br[b] < model - kPartialBelowMm)) break;
+    }
+    const std::vector<int> kept(idx.begin() + static_cast<std::ptrdiff_t>(skip), idx.end());
+    if (whole_sections && (h.knee - idx.front()) * a.dz < kPartialReachMm && kept.size() < idx.size() &&
+        kept.size() >= 6) {
+      const Hinge h2 = fit_hinge(kept);
+      if (h2.knee >= 0) {
+        h = h2;
+        idx = kept;
+      }
+    }
+    // A knee where the breadth rises nearly as fast before it as after it is no narrowing: a
+    // scan cut or capped at the wrist with no forearm flares from its end on (the palm and the
+    // thenar), and a hinge on that rise lands mid-palm (a capped scan with no forearm was
+    // refused: its thumb's tip then lay at the wrist's level). The wrist is then the scan's end.
+    // (A knee within kNearEndMm of the end is left as it is: JointsJob weighs it against the
+    // proportions.)
+    // A forearm's breadth changes slowly along it (kForearmSlope: less than 0.4 mm per mm; a
+    // flat wrist-side line at half the palm's rise was still a forearm on a generated hand).
+    constexpr double kNearEndMm = 20.0, kForearmSlope = 0.4;
+    const double before = h.c[1], after = h.c[1] + h.c[2];
+    if (before > 0.5 * after && before > kForearmSlope * a.dz && (h.knee - idx.front()) * a.dz > kNearEndMm) {
+      spdlog::debug("wrist: no flat part before the knee (slopes {:.2f}, {:.2f} mm/mm): the scan ends at the wrist",
+                    before / a.dz, after / a.dz);
+      h.knee = idx.front();
+    }
+  }
+  const int knee = h.knee >= 0 ? h.knee : a.first;
   if (spdlog::should_log(spdlog::level::trace)) {
     for (int b = a.first; b <= a.last; b += 8) spdlog::trace("breadth z {:.1f}: {:.1f} (raw {:.1f})", a.z0 + (b + 0.5) * a.dz, br[b], a.breadth[b]);
   }
@@ -99,9 +149,13 @@ void WristJob::Run() const {
   WristOutput& out = *output;
   glm::dmat4& f = out.to_frame;
   f = to_frame;
-  out.fit = FindWrist(positions, *passes, f);
+  const bool refine = strategy->refine_axes_on_hand && frame == FrameChoice::Auto;
+  // The first fit only tells the hand from the forearm for the refit: it keeps the sections at
+  // the scan's end (leaving them out moved the refit's cut, and with it the axes, on some long
+  // forearms: one hand came out mirrored); the fit that places the wrist leaves them out.
+  out.fit = FindWrist(positions, *passes, f, !refine);
   const double first_knee_z = out.fit.knee_z;
-  if (strategy->refine_axes_on_hand && frame == FrameChoice::Auto) {
+  if (refine) {
     // Refine the axes on the hand alone (a long forearm or a bent wrist would tilt them).
     // The palm normal from the hand alone; z stays the searched direction, made perpendicular.
     const Moments mh = passes->RunMoments(positions, f, first_knee_z);
@@ -111,7 +165,7 @@ void WristJob::Run() const {
     const dvec3 z = glm::normalize(dvec3(0, 0, 1) - y.z * y);
     const dvec3 x = glm::cross(y, z);
     f = FrameFromAxes(x, y, z, ph.mean) * f;
-    out.fit = FindWrist(positions, *passes, f);
+    out.fit = FindWrist(positions, *passes, f, true);
   }
   const double knee_z = out.fit.knee_z, tip_z = out.fit.tip_z, breadth = out.fit.breadth;
   const Moments mc = passes->RunMoments(positions, f, strategy->remove_forearm ? knee_z : -1e30);

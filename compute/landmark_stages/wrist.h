@@ -23,7 +23,12 @@ struct WristFit {
 // and then flattens onto the wrist/forearm: the knee is the breakpoint of the best two-segment
 // (continuous, piecewise linear) fit between the proximal end and the broadest section.
 // Throws HandError when no vertex lies along the frame's z.
-WristFit FindWrist(std::span<const float> positions, const StagePasses& passes, const glm::dmat4& frame);
+// A knee more than 20 mm from the end whose wrist side rises as a palm does (a stub closed at the
+// wrist, no forearm) is no narrowing: the knee is then the scan's end. whole_sections: leave out
+// the partial sections at the scan's end (the run of those that fall below the fit within 12 mm
+// of it, where the knee lies within 60 mm of the end) and fit again.
+WristFit FindWrist(std::span<const float> positions, const StagePasses& passes, const glm::dmat4& frame,
+                   bool whole_sections = true);
 
 struct WristOutput {
   glm::dmat4 to_frame{1.0};  // input -> paper frame, refitted on the hand alone where the strategy says

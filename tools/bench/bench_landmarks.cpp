@@ -4,13 +4,16 @@
 //   random orientations) against their exact truth;
 // - makehuman: hands cut from MakeHuman's base human (tools/testhands): tips against the
 //   surface tips, joints for plausibility;
-// - iwer: hands built on IWER's WebXR poses: all 25 joints against them.
-// Usage: bench_landmarks [--source generator|makehuman|iwer|all] [--hands N] [--held-back N]
+// - iwer: hands built on IWER's WebXR poses: all 25 joints against them;
+// - webxr: the WebXR Input Profiles' generic hand (an outside author's mesh and its skin's
+//   joints): tips against the surface tips, the other joints against the skin's, the skin's own
+//   tip joints (inside the fingertips) in a row apart.
+// Usage: bench_landmarks [--source generator|makehuman|iwer|webxr|all] [--hands N] [--held-back N]
 //        [--vertices V] [--iwer-vertices V] [--seed S] [--device cpu|auto] [--mode default|paper]
 //        [--stability] [--dump FILE] [--save DIR] [-v|-vv]
 // --save DIR writes each generator hand as DIR/seed-N.ply with its truth DIR/seed-N.truth.json
 // (a landmarks report), to look into one hand with `handrig -vv rig`.
-// -vv also prints every joint's signed error along its bone, per hand.
+// -vv also prints every joint's signed error along its bone and its 3-D error, per hand.
 // --dump FILE writes, per hand, the finder's full answer (joints with 9 significant digits, the
 // joint sources, vertices and notes): a refactoring of the finder must leave it byte-identical.
 #include <algorithm>
@@ -38,7 +41,7 @@ using namespace handrig;
 namespace {
 
 constexpr const char* kUsage =
-    "usage: bench_landmarks [--source generator|makehuman|iwer|all] [--hands N] [--held-back N] [--vertices V] "
+    "usage: bench_landmarks [--source generator|makehuman|iwer|webxr|all] [--hands N] [--held-back N] [--vertices V] "
     "[--iwer-vertices V] [--seed S] [--device cpu|auto] [--mode default|paper] [--stability] [--dump FILE] [--save DIR] [-v|-vv]\n";
 constexpr uint64_t kHeldBackSeed = 90'000;  // generator seeds nobody tunes on
 
@@ -60,9 +63,11 @@ void PrintHand(const bench::ScoredHand& r) {
               worst_tip, worst_along, worst >= 0 ? std::string(kJointNames[worst]).c_str() : "-", r.landmark_ms);
   for (const std::string& n : r.plausibility.notes) std::printf("      implausible: %s\n", n.c_str());
   if (!g_joint_errors || !r.ok || !r.has_joint_truth) return;
-  // -vv: every joint's signed error along its bone, wrist first, then per finger CMC..tip.
+  // -vv: every joint's signed error along its bone, then its 3-D error; wrist first, then per finger CMC..tip.
   std::printf("      along:");
   for (int j = 0; j < kJointCount; ++j) std::printf("%s%+.1f", j == 1 || (j >= 5 && j % 5 == 0) ? " | " : " ", r.joints[j].along);
+  std::printf("\n      3-D:  ");
+  for (int j = 0; j < kJointCount; ++j) std::printf("%s%.1f", j == 1 || (j >= 5 && j % 5 == 0) ? " | " : " ", r.joints[j].full);
   std::printf("\n");
 }
 
@@ -110,6 +115,7 @@ struct StabilityTable {
   std::vector<std::vector<double>> moves;  // per variant, over the hands accepted both times
   std::vector<int> flips;                  // per variant: refused (or accepted) unlike the original
   std::vector<std::string> names;
+  std::string refusals;  // a variant's refusal where the original was accepted, with its message
 
   void Add(const std::string& hand, const bench::StabilityReport& s) {
     moves.resize(s.variants.size());
@@ -121,6 +127,7 @@ struct StabilityTable {
       names[v] = var.name;
       if (var.ok && s.base_ok) moves[v].push_back(var.max_move_mm);
       if (var.ok != s.base_ok) ++flips[v];
+      if (!var.ok && s.base_ok) refusals += "- " + hand + ", " + var.name + ": refused: " + var.error + "\n";
       char buf[160];
       if (var.ok && s.base_ok) {
         std::snprintf(buf, sizeof(buf), " %.3f mm (%s) |", var.max_move_mm,
@@ -145,7 +152,7 @@ struct StabilityTable {
                     m.size(), flips[v]);
       out += buf;
     }
-    return out + "\n" + (verbose ? per_hand + "\n" : "");
+    return out + "\n" + (verbose ? per_hand + "\n" + (refusals.empty() ? "" : refusals + "\n") : "");
   }
 };
 
@@ -179,7 +186,7 @@ static int Run(int argc, char** argv) {
       return 2;
     }
   }
-  if (source != "generator" && source != "makehuman" && source != "iwer" && source != "all") {
+  if (source != "generator" && source != "makehuman" && source != "iwer" && source != "webxr" && source != "all") {
     std::fputs(kUsage, stderr);
     return 2;
   }
@@ -247,13 +254,15 @@ static int Run(int argc, char** argv) {
     print_group("generator, held back (seeds from " + std::to_string(kHeldBackSeed) + ")", held);
     if (stability) tables += stab.Markdown("generator", verbose);
   }
-  for (const std::string src : {"makehuman", "iwer"}) {
+  for (const std::string src : {"makehuman", "iwer", "webxr"}) {
     if (source != src && source != "all") continue;
     if (src == "makehuman" && testhands::MakeHumanUnavailable()) {
       std::printf("makehuman: not measured: %s\n", testhands::MakeHumanUnavailable()->c_str());
       continue;
     }
-    const auto specs = src == "makehuman" ? testhands::MakeHumanSet() : testhands::IwerSet(iwer_vertices);
+    const auto specs = src == "makehuman" ? testhands::MakeHumanSet()
+                       : src == "iwer"    ? testhands::IwerSet(iwer_vertices)
+                                          : testhands::WebXRSet();
     std::vector<bench::ScoredHand> tune, held;
     StabilityTable stab;
     for (const auto& spec : specs) {
@@ -265,7 +274,8 @@ static int Run(int argc, char** argv) {
       if (stability) stab.Add(h.name, bench::CheckStability(h.mesh, h.units, finder, options, 7));
     }
     const std::string what = src == "makehuman" ? "MakeHuman-derived (tips vs surface tips; joints: plausibility)"
-                                                : "iwer-derived (all 25 joints vs IWER's)";
+                             : src == "iwer"    ? "iwer-derived (all 25 joints vs IWER's)"
+                                                : "WebXR generic hand (tips vs surface tips; 20 joints vs its skin's)";
     print_group(what + ": " + std::to_string(tune.size()) + " hands", tune);
     print_group(what + ", held back: " + std::to_string(held.size()) + " hands", held);
     if (stability) tables += stab.Markdown(src, verbose);

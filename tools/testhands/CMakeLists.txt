@@ -1,14 +1,17 @@
 # Test hands from sources other than the generator (tools/synth): MakeHuman's base human
-# (Debian's assimp-testmodels) and IWER's WebXR hand poses (npm iwer). See tools/testhands/README.md.
+# (Debian's assimp-testmodels), IWER's WebXR hand poses (npm iwer) and the WebXR Input
+# Profiles' generic hand (npm @webxr-input-profiles/assets, committed). See tools/testhands/README.md.
 add_library(handrig_testhands STATIC
   mesh_edit.cpp
   surface_tips.cpp
   makehuman_hand.cpp
   iwer_hand.cpp
+  webxr_hand.cpp
   test_hand_sets.cpp)
 target_include_directories(handrig_testhands PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(handrig_testhands
   PUBLIC handrig_synth handrig_io_mesh glm::glm
+  PRIVATE handrig_io_gltf
   PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json)
 
 # MakeHuman's body as OBJ, exported once at build time by assimp (assimp-utils); the path is
@@ -29,7 +32,8 @@ else()
 endif()
 target_compile_definitions(handrig_testhands PRIVATE
   HANDRIG_MAKEHUMAN_OBJ="${HANDRIG_MAKEHUMAN_OBJ}"
-  HANDRIG_IWER_POSES="${CMAKE_CURRENT_SOURCE_DIR}/iwer/iwer_hand_poses.json")
+  HANDRIG_IWER_POSES="${CMAKE_CURRENT_SOURCE_DIR}/iwer/iwer_hand_poses.json"
+  HANDRIG_WEBXR_HAND_DIR="${CMAKE_CURRENT_SOURCE_DIR}/webxr_generic_hand")
 
 # Writes the sets as PLY/OBJ/STL with their truth (JSON).
 add_executable(testhands testhands_main.cpp)

@@ -13,6 +13,9 @@ const char* UnitsTag(Units u) { return UnitsName(u); }
 
 std::string DefaultMakeHumanObj() { return HANDRIG_MAKEHUMAN_OBJ; }
 std::string DefaultIwerPoses() { return HANDRIG_IWER_POSES; }
+std::string DefaultWebXRHand(Handedness hand) {
+  return std::string(HANDRIG_WEBXR_HAND_DIR) + (hand == Handedness::Right ? "/right.glb" : "/left.glb");
+}
 
 std::optional<std::string> MakeHumanUnavailable() {
   if (std::filesystem::exists(DefaultMakeHumanObj())) return std::nullopt;
@@ -79,10 +82,45 @@ std::vector<HandSpec> IwerSet(size_t vertices) {
   return out;
 }
 
+std::vector<HandSpec> WebXRSet() {
+  std::vector<HandSpec> out;
+  // Tuning part: seeds 301..308. Held back: seeds 401..404 with their own forearms and scales.
+  const double forearms[] = {10, 0, -1, 20, 5, 15, -1, 0};
+  const double held_forearms[] = {12, -1, 3, 18};
+  // Posed by the model's own skin (degrees per finger joint; spread at the MCPs).
+  const double flex[] = {0, 0, 0, 0, 10, 20, 30, 15}, spread[] = {0, 0, 0, 0, 5, 0, 8, 10};
+  const double held_flex[] = {0, 25, 0, 12}, held_spread[] = {0, 6, 0, 4};
+  for (int i = 0; i < 12; ++i) {
+    const bool held = i >= 8;
+    WebXRHandOptions o;
+    o.seed = held ? 401 + (i - 8) : 301 + i;
+    o.hand = (i % 2) ? Handedness::Left : Handedness::Right;
+    o.forearm_mm = held ? held_forearms[i - 8] : forearms[i];
+    o.capped = o.forearm_mm >= 0 && (i / 2) % 2 == 1;
+    o.subdivisions = i % 3 == 1 ? 3 : 4;  // ~74k or ~296k vertices
+    o.scale = held ? 0.9 + 0.08 * (i - 8) : 0.85 + 0.3 * ((i * 3) % 8) / 7.0;
+    o.paper_frame = i % 3 == 0;
+    o.units = i == 5 ? Units::Metres : i == 9 ? Units::Centimetres : Units::Millimetres;
+    o.flex_deg = held ? held_flex[i - 8] : flex[i];
+    o.spread_deg = held ? held_spread[i - 8] : spread[i];
+    char pose[48] = "";
+    if (o.flex_deg != 0 || o.spread_deg != 0) std::snprintf(pose, sizeof(pose), "-flex%.0f-spread%.0f", o.flex_deg, o.spread_deg);
+    char name[160];
+    char forearm[32];  // the authored end: "authored" (~22 mm of forearm, closed as modelled)
+    std::snprintf(forearm, sizeof(forearm), o.forearm_mm < 0 ? "authored" : o.capped ? "capped-f%.0f" : "open-f%.0f", o.forearm_mm);
+    std::snprintf(name, sizeof(name), "%s-%s%s-x%.2f-L%d-%s-%s-%llu", o.hand == Handedness::Right ? "right" : "left", forearm,
+                  pose, o.scale, o.subdivisions, o.paper_frame ? "paper" : "random", UnitsTag(o.units),
+                  static_cast<unsigned long long>(o.seed));
+    out.push_back({"webxr", name, held, o});
+  }
+  return out;
+}
+
 TestHand BuildHand(const HandSpec& spec) {
   static std::mutex mutex;
   static std::optional<io::Mesh> body;
   static std::optional<std::vector<IwerPose>> poses;
+  static std::optional<WebXRHandModel> webxr[2];
   TestHand h;
   if (const auto* m = std::get_if<MakeHumanHandOptions>(&spec.options)) {
     {
@@ -93,6 +131,13 @@ TestHand BuildHand(const HandSpec& spec) {
       }
     }
     h = MakeHumanHand(*body, *m);
+  } else if (const auto* w = std::get_if<WebXRHandOptions>(&spec.options)) {
+    const int side = w->hand == Handedness::Right ? 0 : 1;
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      if (!webxr[side]) webxr[side] = LoadWebXRHand(DefaultWebXRHand(w->hand), w->hand);
+    }
+    h = WebXRHand(*webxr[side], *w);
   } else {
     {
       std::lock_guard<std::mutex> lock(mutex);

@@ -1,5 +1,5 @@
 // Writes the external test hands (tools/testhands/README.md) as scans with their truth.
-// Usage: testhands [--source makehuman|iwer|all] [--out DIR] [--formats ply,obj,stl]
+// Usage: testhands [--source makehuman|iwer|webxr|all] [--out DIR] [--formats ply,obj,stl]
 //                  [--vertices N] [--part all|tune|held-back] [--list]
 #include <cstdio>
 #include <filesystem>
@@ -28,6 +28,7 @@ void WriteTruth(const std::string& path, const TestHand& h) {
   j["units"] = UnitsName(h.units);
   j["hand"] = h.hand == Handedness::Right ? "right" : "left";
   j["capped"] = h.capped;
+  if (h.tip_joints_inside) j["tip_joints_inside"] = true;  // joints' tips lie inside: tips scored against surface_tips
   j["vertices"] = h.mesh.vertex_count();
   for (int f = 0; f < kFingerCount; ++f) j["surface_tips"][std::string(kFingerNames[f])] = Point(h.surface_tips[f]);
   if (h.joints) {
@@ -44,11 +45,11 @@ void WriteTruth(const std::string& path, const TestHand& h) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"Writes the external test hands (MakeHuman-derived, iwer-derived) with their truth"};
+  CLI::App app{"Writes the external test hands (MakeHuman-, iwer- and WebXR-generic-hand-derived) with their truth"};
   std::string source = "all", out_dir = "testhands-out", formats = "ply", part = "all";
   size_t vertices = 150'000;
   bool list = false;
-  app.add_option("--source", source, "makehuman, iwer or all")->check(CLI::IsMember({"makehuman", "iwer", "all"}));
+  app.add_option("--source", source, "makehuman, iwer, webxr or all")->check(CLI::IsMember({"makehuman", "iwer", "webxr", "all"}));
   app.add_option("--out", out_dir, "output folder (one subfolder per source)");
   app.add_option("--formats", formats, "comma-separated: ply, obj, stl");
   app.add_option("--vertices", vertices, "iwer hands: vertices per hand");
@@ -57,13 +58,17 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   std::vector<HandSpec> specs;
-  if (source != "iwer") {
+  if (source == "makehuman" || source == "all") {
     const auto m = MakeHumanSet();
     specs.insert(specs.end(), m.begin(), m.end());
   }
-  if (source != "makehuman") {
+  if (source == "iwer" || source == "all") {
     const auto i = IwerSet(vertices);
     specs.insert(specs.end(), i.begin(), i.end());
+  }
+  if (source == "webxr" || source == "all") {
+    const auto w = WebXRSet();
+    specs.insert(specs.end(), w.begin(), w.end());
   }
   std::vector<std::string> fmts;
   {

@@ -140,7 +140,17 @@ ScoredHand ScoreTestHand(const testhands::TestHand& h, LandmarkFinder& finder, c
     const auto& e = found.landmarks.joints;
     for (int k = 0; k < kJointCount; ++k) {
       s.joints[k].sigma = found.diagnostics.uncertainty_mm[k];
-      if (h.joints) {
+      if (h.joints && h.tip_joints_inside && ClassOf(k) == JointClass::Tip) {
+        // The surface tip, along the truth's DIP -> surface tip; the source's tip joint apart.
+        const int f = static_cast<int>(*JointFinger(k));
+        const dvec3 st = h.surface_tips[f], dip = (*h.joints)[k - 1], tj = (*h.joints)[k];
+        s.joints[k].full = glm::length(e[k] - st) * scale;
+        s.joints[k].along = glm::dot(e[k] - st, glm::normalize(st - dip)) * scale;
+        s.tip_joints[f].sigma = s.joints[k].sigma;
+        s.tip_joints[f].full = glm::length(e[k] - tj) * scale;
+        s.tip_joints[f].along = glm::dot(e[k] - tj, glm::normalize(tj - dip)) * scale;
+        s.has_tip_joints = true;
+      } else if (h.joints) {
         const dvec3 t = (*h.joints)[k];
         s.joints[k].full = glm::length(e[k] - t) * scale;
         const int parent = kJointParents[k];
@@ -192,6 +202,20 @@ std::string ClassTable(const std::string& title, const std::vector<ScoredHand>& 
                     100.0 * within1 / along.size(), 100.0 * within2 / along.size());
     }
     out += buf;
+  }
+  {
+    // The source's own tip joints (inside the fingertips), against the found tips: a convention gap.
+    std::vector<double> along, full;
+    for (const ScoredHand& h : hands) {
+      if (!h.ok || !h.has_tip_joints) continue;
+      for (const JointError& t : h.tip_joints) along.push_back(std::abs(t.along)), full.push_back(t.full);
+    }
+    if (!along.empty()) {
+      std::snprintf(buf, sizeof(buf), "| tip joint of the source (inside the tip; not a target) | %.2f / %.2f | %.2f / %.2f | %zu | - | - |\n",
+                    Median(along), *std::max_element(along.begin(), along.end()), Median(full),
+                    *std::max_element(full.begin(), full.end()), along.size());
+      out += buf;
+    }
   }
   int ok = 0, right = 0, order = 0, outside = 0, ratio = 0;
   double ms = 0;

@@ -1,6 +1,7 @@
 // Landmark accuracy and stability on hands from any source: the generator (exact truth), the
-// iwer-derived hands (joint truth) and the MakeHuman-derived ones (surface tips only; joints
-// scored for plausibility). Shared by bench_landmarks and tests/landmark_external_test.cpp.
+// iwer-derived hands (joint truth), the WebXR generic hand (its skin's joints; tips against the
+// surface tips, its own tip joints inside the fingertips apart) and the MakeHuman-derived ones
+// (surface tips only; joints scored for plausibility). Shared by bench_landmarks and tests/landmark_external_test.cpp.
 #pragma once
 
 #include <array>
@@ -36,7 +37,10 @@ struct ScoredHand {
   std::string error;         // its refusal otherwise
   bool hand_right = false;   // detected handedness matches
   bool has_joint_truth = false;
-  std::array<JointError, kJointCount> joints{};  // vs the truth (all joints) or, without it, tips only
+  std::array<JointError, kJointCount> joints{};  // vs the truth (all joints; tips vs the surface tips where the
+                                                 // source's tip joints lie inside) or, without it, tips only
+  bool has_tip_joints = false;                   // tip_joints scored (the source's tip joints lie inside)
+  std::array<JointError, kFingerCount> tip_joints{};  // found tips vs the source's own tip joints
   Plausibility plausibility;  // computed on every accepted hand
   double landmark_ms = 0;
 };
