@@ -2,7 +2,7 @@
 // "jitter" variant: the same seed), and where the finder's stages first differ: the frame, per
 // finger the tip and root vertices, the profile axis (origin, direction, window), the joints'
 // positions along the finger and whether a cue placed them; then every joint that moved.
-// Usage: jitter_probe generator|iwer|makehuman INDEX|all [SEEDBASE]
+// Usage: jitter_probe generator|iwer|makehuman|webxr INDEX|all [SEEDBASE]
 //   INDEX: bench_landmarks' order (generator: WideHand(INDEX), seeds from SEEDBASE, default
 //   1000); held-back hands are skipped, so `all` runs the tuning hands only and ends with the
 //   median and largest move (one line per hand; PROBE_DETAIL=1 prints the stages too).
@@ -70,12 +70,17 @@ static double ProbeOne(const std::string& src, int index, uint64_t seed_base, La
     units = g.truth->units;
     name = bench::HandVariantName(params);
   } else {
+    if (src != "makehuman" && src != "iwer" && src != "webxr") {
+      std::printf("unknown source %s (generator, iwer, makehuman or webxr)\n", src.c_str());
+      *skipped = true;
+      return -1;
+    }
     if (src == "makehuman" && testhands::MakeHumanUnavailable()) {
       std::printf("makehuman: not measured: %s\n", testhands::MakeHumanUnavailable()->c_str());
       *skipped = true;
       return -1;
     }
-    const auto specs = src == "makehuman" ? testhands::MakeHumanSet() : testhands::IwerSet(150'000);
+    const auto specs = src == "makehuman" ? testhands::MakeHumanSet() : src == "webxr" ? testhands::WebXRSet() : testhands::IwerSet(150'000);
     if (specs.at(index).held_back) {
       *skipped = true;
       return -1;
