@@ -11,6 +11,7 @@
 #include "compute/device_mesh.h"
 #include "core/huge_pages.h"
 #include "compute/landmark_stages/align.h"
+#include "compute/landmark_stages/curled_fingers.h"
 #include "compute/landmark_stages/finger_lines.h"
 #include "compute/landmark_stages/finger_profiles.h"
 #include "compute/landmark_stages/hand_boundary.h"
@@ -315,6 +316,14 @@ LandmarkResult LandmarkFinder::FindOnHand(std::span<const float> positions, std:
                                  .tip_points = &tips.tip_points};
   Check(lines_job.Validate(), "finger lines");
   RunStage(options.mode, "step 2.1 (each finger's line)", [&] { lines_job.Run(); });
+  // A curled finger's Hand-norm maximum is a knuckle: refused by name (curled_fingers.h).
+  const CurledFingersJob curled{.framed = framed,
+                                .indices = indices,
+                                .tips = tips.tips,
+                                .roots = lines.roots,
+                                .hand_length_mm = 185.0 * wrist.hand_scale};
+  Check(curled.Validate(), "curled fingers");
+  RunStage(options.mode, "step 2.1 (each finger's line)", [&] { curled.Run(); });
   time("landmarks", tl);
 
   // Palm side and handedness: the frame may turn 180 degrees about z, and what is in it with it.

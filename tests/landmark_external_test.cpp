@@ -227,6 +227,33 @@ TEST_P(CurledOrPinched, IsRefused) {
 
 INSTANTIATE_TEST_SUITE_P(IwerTuning, CurledOrPinched, ::testing::Values(1, 2, 5, 6));
 
+// Fingers curled 50-60 degrees a joint (the WebXR generic hand posed by its own skin) reach
+// furthest from the palm at a knuckle: accepted before with tips 24-25 mm off, at 60 degrees
+// mirrored. They are refused by name (curled_fingers.h); at 30 degrees a joint the hand is read.
+TEST_F(VulkanTest, CurledFingersAreRefusedByNameNotReadAsTips) {
+  LandmarkFinder finder(&ctx());
+  for (const double flex : {30.0, 50.0, 60.0}) {
+    testhands::WebXRHandOptions o;
+    o.flex_deg = flex;
+    o.subdivisions = 3;
+    o.seed = 7;
+    const testhands::TestHand h = testhands::BuildHand({"webxr", "flexed", false, o});
+    LandmarkOptions options;
+    options.units = h.units;
+    if (flex < 40) {
+      EXPECT_NO_THROW(finder.Find(h.mesh.positions, h.mesh.indices, options)) << "flex " << flex;
+      continue;
+    }
+    try {
+      finder.Find(h.mesh.positions, h.mesh.indices, options);
+      ADD_FAILURE() << "flex " << flex << ": accepted";
+    } catch (const HandError& e) {
+      EXPECT_NE(std::string(e.what()).find("finger is curled"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("scan the hand open"), std::string::npos) << e.what();
+    }
+  }
+}
+
 // TODO(issue 11): 5 um of jitter still moves joints by 0.07-1.4 mm on these hands (renumbering
 // and the file formats move nothing: asserted above). What remains is discrete (bench_landmarks
 // --stability -v; the generator's worst): where fingers touch, the web below the contact is the
