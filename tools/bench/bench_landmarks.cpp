@@ -68,7 +68,9 @@ void PrintHand(const bench::ScoredHand& r) {
   for (int j = 0; j < kJointCount; ++j) std::printf("%s%+.1f", j == 1 || (j >= 5 && j % 5 == 0) ? " | " : " ", r.joints[j].along);
   std::printf("\n      3-D:  ");
   for (int j = 0; j < kJointCount; ++j) std::printf("%s%.1f", j == 1 || (j >= 5 && j % 5 == 0) ? " | " : " ", r.joints[j].full);
-  std::printf("\n");
+  std::printf("\n      wrist: found - truth x %+.1f y %+.1f z %+.1f (found frame), %.1f / %.1f mm of scan proximal of found / truth%s\n",
+              r.wrist.error.x, r.wrist.error.y, r.wrist.error.z, r.wrist.found_from_end, r.wrist.truth_from_end,
+              r.wrist.from_proportions ? ", from the proportions" : "");
 }
 
 // One hand's landmarks, as exactly as printf("%.9g") tells them, for --dump.

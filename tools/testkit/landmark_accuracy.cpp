@@ -73,6 +73,22 @@ std::string HandVariantName(const synth::HandParams& p) {
   return out;
 }
 
+WristProbe ProbeWrist(std::span<const float> positions, const LandmarkResult& found, const glm::dvec3& truth_wrist) {
+  WristProbe p;
+  const glm::dmat4& f = found.diagnostics.to_frame;
+  double lo = 1e300;
+  for (size_t i = 0; i + 2 < positions.size(); i += 3) {
+    lo = std::min(lo, (f * glm::dvec4(positions[i], positions[i + 1], positions[i + 2], 1.0)).z);
+  }
+  const glm::dvec3 e = glm::dvec3(f * glm::dvec4(found.landmarks.joints[0], 1.0));
+  const glm::dvec3 t = glm::dvec3(f * glm::dvec4(truth_wrist, 1.0));
+  p.error = e - t;
+  p.found_from_end = e.z - lo;
+  p.truth_from_end = t.z - lo;
+  p.from_proportions = found.diagnostics.wrist_from_proportions;
+  return p;
+}
+
 HandResult EvaluateHand(const synth::HandParams& params, LandmarkFinder& finder, const LandmarkOptions& options) {
   synth::GeneratedHand g;
   try {
@@ -110,6 +126,7 @@ HandResult EvaluateHand(const synth::HandParams& params, const synth::GeneratedH
         r.joints[j].along = r.joints[j].full;
       }
     }
+    r.wrist = ProbeWrist(g.mesh.positions, found, truth.joints[0]);
   } catch (const std::exception& e) {
     r.error = e.what();
   }

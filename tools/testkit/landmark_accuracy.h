@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -28,12 +29,25 @@ struct JointError {
   double sigma = 0;   // the uncertainty the finder reported for it (one standard deviation), mm
 };
 
+// Where the found wrist lies against the truth's, in the found paper frame (x across the hand, y
+// dorsal, z distal), and how much scan lies proximal of each: tells a source's convention (a
+// constant offset) from the finder's error (one that grows with the forearm kept, or the cap).
+struct WristProbe {
+  glm::dvec3 error{0.0};    // found - truth, paper frame, mm
+  double found_from_end = 0;  // found wrist z - the scan's proximal end z, mm
+  double truth_from_end = 0;  // the truth's
+  bool from_proportions = false;
+};
+// The probe of one found hand; truth_wrist in the mesh's units.
+WristProbe ProbeWrist(std::span<const float> positions, const LandmarkResult& found, const glm::dvec3& truth_wrist);
+
 struct HandResult {
   synth::HandParams params;                     // what was generated
   bool ok = false;                              // detection succeeded
   std::string error;                            // its message otherwise
   bool hand_right = false;                      // detected handedness matches the truth
   std::array<JointError, kJointCount> joints{}; // per joint
+  WristProbe wrist;                             // the wrist in the found frame
   double landmark_ms = 0;                       // detection time
 };
 

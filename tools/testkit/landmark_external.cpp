@@ -119,6 +119,7 @@ ScoredHand ScoreGenerated(const HandResult& r, size_t vertices) {
   s.hand_right = r.hand_right;
   s.has_joint_truth = true;
   s.joints = r.joints;
+  s.wrist = r.wrist;
   s.landmark_ms = r.landmark_ms;
   return s;
 }
@@ -161,6 +162,7 @@ ScoredHand ScoreTestHand(const testhands::TestHand& h, LandmarkFinder& finder, c
         s.joints[k].along = glm::dot(e[k] - t, glm::normalize(t - e[k - 1])) * scale;
       }
     }
+    if (h.joints) s.wrist = ProbeWrist(h.mesh.positions, found, (*h.joints)[0]);
     s.plausibility = CheckPlausibility(h.mesh, e);
   } catch (const std::exception& ex) {
     s.error = ex.what();

@@ -41,6 +41,7 @@ struct ScoredHand {
                                                  // source's tip joints lie inside) or, without it, tips only
   bool has_tip_joints = false;                   // tip_joints scored (the source's tip joints lie inside)
   std::array<JointError, kFingerCount> tip_joints{};  // found tips vs the source's own tip joints
+  WristProbe wrist;           // the wrist in the found frame (joint truth only)
   Plausibility plausibility;  // computed on every accepted hand
   double landmark_ms = 0;
 };
