@@ -494,31 +494,36 @@ void JointsJob::Run() const {
 
   MoveMcpsInside(framed, indices, joints, notes);
 
-  // The wrist: where the hand narrows (the knee) when that agrees with the hand's proportions
-  // (the wrist lies about 0.97 middle-finger lengths, MCP to tip, proximal of the middle MCP);
-  // a scan cut close to the wrist has no flat forearm to show the knee, and then proportions win.
+  // The wrist: two estimates, weighed by their variances. The knee of the breadth, where the hand
+  // narrows, is measured (within kKneeSd on generated hands with forearm beyond it); the hand's
+  // proportions (the wrist about 0.97 middle-finger lengths, MCP to tip, proximal of the middle
+  // MCP) multiply the phalanges' errors and the proportions' spread (kProportionsSd: the
+  // generator's tuning hands with every bone +-12 %; the IWER and WebXR skeletons' wrists 3-8 mm
+  // from it). Either/or let a good knee 14 mm from a short stub's end be overridden by a
+  // proportions estimate 18 mm off (seed 1010); weighed, the knee keeps 88 % of the say.
+  // A knee among the partial sections at the scan's end (within kPartialEndMm: a scan cut or
+  // closed at the knee) may be no narrowing but the end itself: where it then disagrees with the
+  // proportions by more than their spreads allow (8-16 mm, fading) the proportions take over.
+  // Every weight fades rather than switches, so that a few micrometres of noise move the wrist,
+  // and the thumb's CMC placed from it, continuously.
   {
+    constexpr double kKneeSd = 3.0, kProportionsSd = 8.0, kPartialEndMm = 12.0;
     const dvec3 mcp = joints[2][0], tip = joints[2][3];
     const dvec3 dir = glm::normalize(mcp - wrist);
     const dvec3 anatomical = mcp - kWristToMcpPerFinger * glm::length(tip - mcp) * dir;
-    // A knee with forearm beyond it is a real narrowing, measured; the proportions multiply the
-    // phalanges' errors (by ~1.9 from the middle finger to the wrist). They win only where the
-    // scan ends at the knee, which is then no narrowing but the end of the scan.
-    // Both rules fade rather than switch (a mismatch of 8-16 mm, 15-25 mm of scan beyond the
-    // knee), so that a few micrometres of noise on a scan near either bound move the wrist, and the
-    // thumb's CMC placed from it, continuously.
     const double mismatch = std::abs(anatomical.z - knee_z);
-    const double proportions = (1.0 - FlatWindow(mismatch, 8.0, 16.0)) * FlatWindow(knee_z - proximal_z, 15.0, 25.0);
-    if (proportions > 0) {
-      if (proportions >= 0.5) {
-        char buf[160];
-        std::snprintf(buf, sizeof(buf), "the wrist was placed by the hand's proportions: the narrowing of the scan "
-                      "(%.0f mm away) is not where a wrist would be", mismatch);
-        note(buf);
-        out.wrist_from_proportions = true;
-      }
-      wrist = wrist_at(knee_z + proportions * (anatomical.z - knee_z));
+    const double var_knee = kKneeSd * kKneeSd, var_proportions = kProportionsSd * kProportionsSd;
+    const double by_variances = var_knee / (var_knee + var_proportions);
+    const double at_end = (1.0 - FlatWindow(mismatch, 8.0, 16.0)) * FlatWindow(knee_z - proximal_z, 0.5 * kPartialEndMm, kPartialEndMm);
+    const double proportions = by_variances + at_end * (1.0 - by_variances);
+    if (at_end >= 0.5) {
+      char buf[160];
+      std::snprintf(buf, sizeof(buf), "the wrist was placed by the hand's proportions: the narrowing of the scan "
+                    "(%.0f mm away) is not where a wrist would be", mismatch);
+      note(buf);
+      out.wrist_from_proportions = true;
     }
+    wrist = wrist_at(knee_z + proportions * (anatomical.z - knee_z));
   }
 
   // Thumb CMC: the metacarpal runs from the MCP towards the trapezium, which sits radial and
