@@ -19,6 +19,7 @@ add_library(handrig_compute STATIC
   landmark_stages/tips_and_webs.cpp
   landmark_stages/contact_web.cpp
   landmark_stages/fused_thumb.cpp
+  landmark_stages/pinch.cpp
   landmark_stages/finger_lines.cpp
   landmark_stages/palm_side.cpp
   landmark_stages/finger_profiles.cpp

@@ -335,7 +335,8 @@ LandmarkResult LandmarkFinder::FindOnHand(std::span<const float> positions, std:
                          .right = &right,
                          .notes = &diag.notes,
                          .threads = options.threads,
-                         .tip_points = &tips.tip_points};
+                         .tip_points = &tips.tip_points,
+                         .more_points = &tips.pinch_index_line};
   Check(palm.Validate(), "palm side");
   RunStage(options.mode, "mode, telling the palm side (the paper assumes it)", [&] { palm.Run(); });
 
@@ -375,7 +376,9 @@ LandmarkResult LandmarkFinder::FindOnHand(std::span<const float> positions, std:
                              .tip_points = &tips.tip_points,
                              .webs = &lines.roots,
                              .free_parts = &tips.free_parts,
-                             .fused_thumb_contact = tips.fused_thumb_contact};
+                             .fused_thumb_contact = tips.fused_thumb_contact,
+                             .pinch_contact = tips.pinch_contact,
+                             .pinch_index_line = &tips.pinch_index_line};
   Check(joints_job.Validate(), "joints");
   RunStage(options.mode, "step 2.4 (the finger joints)", [&] { joints_job.Run(); });
   diag.tip_vertex = joints.tips;

@@ -209,20 +209,44 @@ TEST_P(ExternalHand, Issue11_StableUnderRenumberingAndFileFormats) {
 
 INSTANTIATE_TEST_SUITE_P(Small, ExternalHand, ::testing::Range(0, static_cast<int>(SmallHands().size())), HandName);
 
-// Curled fingers and tips that touch stay refused: IWER's point pose (three fingers curled into
-// the palm) and its pinch (thumb and index tip to tip: four tips on the surface, like a thumb
-// fused along the index, but the index's sections grow from its tip, no fifth below it), the
-// tuning set's two of each.
+// IWER's pinch (thumb and index tip to tip: four tips on the surface, one of them the two fused,
+// whose sections split into the two fingers below it; compute/landmark_stages/pinch.cpp) is
+// accepted, as the right hand, with the thumb's and index's tips and joints near IWER's (measured
+// 3-D: tips 3.9-4.8 mm, thumb IP 1.6-4.1, MCP 3.3-4.7, index DIP 1.8, PIP 3.5-4.3, MCP 1.6-7.8)
+// and no implausible joint; the other tips as on open hands. Its point pose (three fingers curled
+// into the palm) is still refused: the tuning set's two of each.
 class CurledOrPinched : public VulkanTest, public ::testing::WithParamInterface<int> {};
 
-TEST_P(CurledOrPinched, IsRefused) {
+TEST_P(CurledOrPinched, PinchAcceptedPointRefused) {
   const testhands::HandSpec spec = testhands::IwerSet()[GetParam()];
-  ASSERT_TRUE(spec.name.rfind("point", 0) == 0 || spec.name.rfind("pinch0.00", 0) == 0) << spec.name;
+  const bool pinch = spec.name.rfind("pinch0.00", 0) == 0;
+  ASSERT_TRUE(spec.name.rfind("point", 0) == 0 || pinch) << spec.name;
   const testhands::TestHand h = testhands::BuildHand(spec);
   LandmarkFinder finder(&ctx());
   LandmarkOptions options;
   options.units = h.units;
-  EXPECT_THROW(finder.Find(h.mesh.positions, h.mesh.indices, options), HandError) << spec.name;
+  if (!pinch) {
+    EXPECT_THROW(finder.Find(h.mesh.positions, h.mesh.indices, options), HandError) << spec.name;
+    return;
+  }
+  const bench::ScoredHand r = bench::ScoreTestHand(h, finder, options);
+  ASSERT_TRUE(r.ok) << spec.name << ": " << r.error;
+  EXPECT_TRUE(r.hand_right) << spec.name;
+  EXPECT_EQ(r.plausibility.order_violations, 0) << spec.name;
+  EXPECT_EQ(r.plausibility.outside, 0) << spec.name;
+  for (const std::string& n : r.plausibility.notes) std::printf("[ measured ] %s: implausible: %s\n", spec.name.c_str(), n.c_str());
+  // Bounds (3-D, mm): the pinched tips 6 (they lie inside the fused pad), the other tips 1.5, the
+  // thumb's IP and MCP and the index's DIP and PIP 6, the index's MCP 10.
+  for (int f = 0; f < kFingerCount; ++f) {
+    const int first = FingerFirstJoint(static_cast<Finger>(f)), tip = FingerTipJoint(static_cast<Finger>(f));
+    EXPECT_LE(r.joints[tip].full, f <= 1 ? 6.0 : kTipTargetMm) << spec.name << " " << kJointNames[tip];
+    if (f > 1) continue;
+    for (int j = first + 1; j < tip; ++j) {
+      const double bound = f == 1 && j == first + 1 ? 10.0 : 6.0;
+      std::printf("[ measured ] %s: %-36s 3-D %6.2f mm\n", spec.name.c_str(), std::string(kJointNames[j]).c_str(), r.joints[j].full);
+      EXPECT_LE(r.joints[j].full, bound) << spec.name << " " << kJointNames[j];
+    }
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(IwerTuning, CurledOrPinched, ::testing::Values(1, 2, 5, 6));

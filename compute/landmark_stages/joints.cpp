@@ -46,6 +46,9 @@ JobCheck JointsJob::Validate() const {
   if (fused_thumb_contact != UINT32_MAX && fused_thumb_contact >= n) {
     return {"fused_thumb_contact: vertex " + std::to_string(fused_thumb_contact) + " of " + std::to_string(n)};
   }
+  if (pinch_contact != UINT32_MAX && pinch_contact >= n) {
+    return {"pinch_contact: vertex " + std::to_string(pinch_contact) + " of " + std::to_string(n)};
+  }
   return webs ? CheckFingerVertices("webs", *webs, n) : JobCheck{};
 }
 
@@ -492,6 +495,44 @@ void JointsJob::Run() const {
     joints[f][3] = tip;
   }
 
+  // A pinch's index is curled onto the thumb: its profile along a straight line from the tip
+  // shows no phalanges. Its joints lie along its own centre line (the tip, then the centres of its
+  // sections by the Hand norm's level sets, down to its web) at the phalanges' lengths for this
+  // hand's size, continued past the last section along the centre line's last 5 mm.
+  if (pinch_index_line && pinch_index_line->size() >= 6) {
+    const std::vector<dvec3>& line = *pinch_index_line;
+    const double dp = kDistalLength[1] * hand_scale, mp = kMiddleLength[1] * hand_scale, pp = kProximalToMiddle[1] * mp;
+    const double at[3] = {dp + mp + pp, dp + mp, dp};  // MCP, PIP, DIP from the tip
+    double walked = 0;
+    size_t seg = 0;
+    std::array<dvec3, 3> placed;
+    std::array<bool, 3> done{};
+    for (; seg + 1 < line.size(); ++seg) {
+      const double l = glm::length(line[seg + 1] - line[seg]);
+      for (int j = 0; j < 3; ++j) {
+        if (!done[j] && walked + l >= at[j]) {
+          placed[j] = line[seg] + (line[seg + 1] - line[seg]) * ((at[j] - walked) / std::max(1e-9, l));
+          done[j] = true;
+        }
+      }
+      walked += l;
+    }
+    // Past the last section: along the direction of its last 5 mm.
+    const dvec3 end = line.back();
+    size_t back = line.size() - 1;
+    while (back > 0 && glm::length(end - line[back]) < 5.0) --back;
+    const dvec3 last_dir = glm::length(end - line[back]) > 1e-6 ? glm::normalize(end - line[back]) : dvec3(0.0);
+    for (int j = 0; j < 3; ++j) {
+      if (!done[j]) placed[j] = end + (at[j] - walked) * last_dir;
+      joints[1][j] = placed[j];
+      (*fingers)[1].from_profile[j] = false;
+      // Along its centre line, not its straight line (a curled finger's joints project out of order).
+      (*fingers)[1].joint_s[j] = static_cast<float>((*fingers)[1].joint_s[3] - at[j]);
+    }
+    spdlog::debug("pinch: the index's centre line {} points, {:.1f} mm; MCP PIP DIP at {:.1f} {:.1f} {:.1f} mm from the tip; line end {:.1f} {:.1f} {:.1f}",
+                  line.size(), walked, at[0], at[1], at[2], end.x, end.y, end.z);
+    note("a pinch's index: its joints were placed along its centre line by the hand's proportions");
+  }
   MoveMcpsInside(framed, indices, joints, notes);
 
   // The wrist: where the hand narrows (the knee) when that agrees with the hand's proportions
@@ -610,6 +651,11 @@ void JointsJob::Run() const {
       }
     }
     for (int f = 0; f < 5; ++f) {
+      // A pinch's tips press on each other inside their fused pad: no extreme of the surface.
+      if (f <= 1 && pinch_contact != UINT32_MAX) {
+        joints[f][3] = norm_tip[f];
+        continue;
+      }
       dvec3 q = P(best_v[f]);
       if (strategy->soft_tips) {
         // The soft peak of the extent along the axis (soft_peak.h), within the bounds above

@@ -44,6 +44,9 @@ struct JointsJob {
                                                                       // a neighbour, so its webs are only where the contact ends
   uint32_t fused_thumb_contact = UINT32_MAX;      // optional (TipsAndWebsJob): the seam where a thumb fused along the index
                                                   // touches it; its profile then holds the index's skin on that side
+  uint32_t pinch_contact = UINT32_MAX;            // optional (TipsAndWebsJob): thumb and index tip to tip (a pinch); their
+                                                  // tips lie inside the fused pad and are not moved along the distal phalanx
+  const std::vector<dvec3>* pinch_index_line = nullptr;  // optional (TipsAndWebsJob): a pinch's curled index's centre line, tip first
 
   JobCheck Validate() const;
   void Run() const;

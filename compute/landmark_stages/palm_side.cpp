@@ -71,6 +71,9 @@ void PalmSideJob::Run() const {
     if (tip_points) {
       for (dvec3& t : *tip_points) t = dvec3(-t.x, -t.y, t.z);
     }
+    if (more_points) {
+      for (dvec3& t : *more_points) t = dvec3(-t.x, -t.y, t.z);
+    }
     // Both keys (x, and the angle about the origin) change sign: the boundary runs backwards
     // over the negated range.
     std::tie(boundary->key_min, boundary->key_max) = std::make_pair(-boundary->key_max, -boundary->key_min);

@@ -31,6 +31,7 @@ struct PalmSideJob {
   std::vector<std::string>* notes = nullptr;       // out, optional: an uncertain palm side
   unsigned threads = 0;                            // CPU threads (0: all)
   std::array<dvec3, 5>* tip_points = nullptr;      // in/out, optional: the tips as points (turned with the frame)
+  std::vector<dvec3>* more_points = nullptr;  // optional, in/out: other points in the frame (a pinch's index line), turned with it
 
   JobCheck Validate() const;
   void Run() const;

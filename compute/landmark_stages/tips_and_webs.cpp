@@ -14,6 +14,7 @@
 #include "core/huge_pages.h"
 #include "compute/landmark_stages/contact_web.h"
 #include "compute/landmark_stages/fused_thumb.h"
+#include "compute/landmark_stages/pinch.h"
 #include "compute/landmark_stages/soft_peak.h"
 #include "compute/merge_tree.h"
 #include "compute/peaks.h"
@@ -123,6 +124,8 @@ void TipsAndWebsJob::Run() const {
   bool tips_found = false;
   int fused_end = -1;  // the row's end (0 or 4) where a thumb fused along the index was found
   uint32_t fused_contact = UINT32_MAX;  // its seam with the index at its tip
+  int pinch_end = -1;  // the row's end (0 or 4) where the thumb's and index's tips touch (a pinch)
+  Pinch pinch;
 
   // Default mode: tips and webs on the surface itself. Sweeping the Hand norm down, fingertips
   // are born as the most persistent maxima and webs are the saddles where two fingers' components
@@ -209,14 +212,55 @@ void TipsAndWebsJob::Run() const {
         hit = ft;
         end = side == 0 ? 0 : 4;
       }
-      // Exactly one end of the row shows it; then chosen holds the five, the thumb at its end.
-      if (found != 1) not_a_hand(candidates.size(), "the surface");
-      fused = hit;
-      fused_end = end;
-      fused_contact = hit.contact;
-      chosen = four;
-      if (end == 0) chosen.insert(chosen.begin(), hit.tip);
-      else chosen.push_back(hit.tip);
+      // No thumb along an end finger: a pinch, the thumb's tip pressed against the index's, the
+      // two fused into one pad at the row's end, shows two fingers' sections below the pad
+      // (pinch.cpp). Exactly one end of the row may show it.
+      std::string pinch_why;
+      if (found == 0) {
+        int pinches = 0;
+        for (int side = 0; side < 2; ++side) {
+          const int e = side == 0 ? 0 : 3, nb = side == 0 ? 1 : 2;
+          float floor = 0.25f * top;
+          for (const ChosenMerge& m : merges4) {
+            const uint32_t a = 1u << e, b = 1u << nb;
+            if (((m.left & a) && (m.right & b)) || ((m.left & b) && (m.right & a))) floor = std::max(floor, norms[m.saddle] + 0.1f);
+          }
+          std::vector<uint32_t> others;
+          for (int g = 0; g < 4; ++g) {
+            if (g != e) others.push_back(four[g]);
+          }
+          const Pinch p = FindPinch(framed, indices, norms,
+                                    {.end_tip = four[e], .neighbour_tip = four[nb], .other_tips = others, .floor = floor,
+                                     .origin = origin, .hand_scale_mm = top});
+          if (!p.why_not.empty()) pinch_why = p.why_not;
+          if (!p.found) continue;
+          ++pinches;
+          pinch = p;
+          pinch_end = side == 0 ? 0 : 4;
+        }
+        if (pinches != 1) {
+          pinch_end = -1;
+          if (pinches == 0 && !pinch_why.empty()) {
+            throw HandError(std::string("this does not look like a hand: the surface shows 4 finger-like protrusions where a hand has 5 fingertips, "
+                                        "and ") + pinch_why + strategy->few_tips_advice);
+          }
+          not_a_hand(candidates.size(), "the surface");
+        }
+        // The five, the thumb at its end: the pad's maximum stands for the index (its merges with
+        // the middle finger are the pad's), the thumb's tip vertex beside it.
+        chosen = four;
+        if (pinch_end == 0) chosen.insert(chosen.begin(), pinch.thumb_tip_vertex);
+        else chosen.push_back(pinch.thumb_tip_vertex);
+      } else {
+        // Exactly one end of the row shows it; then chosen holds the five, the thumb at its end.
+        if (found != 1) not_a_hand(candidates.size(), "the surface");
+        fused = hit;
+        fused_end = end;
+        fused_contact = hit.contact;
+        chosen = four;
+        if (end == 0) chosen.insert(chosen.begin(), hit.tip);
+        else chosen.push_back(hit.tip);
+      }
     } else {
       if (candidates.size() < 5) not_a_hand(candidates.size(), "the surface");
       if (candidates.size() > 5 && candidates[4].first < spread_persistence && candidates[5].first > 0.5 * candidates[4].first) {
@@ -311,6 +355,38 @@ void TipsAndWebsJob::Run() const {
       web_below_contact[f] = true;
       note("the thumb lies along the index with its tip fused to it: found where the index's sections grow by the thumb's, its web below the contact");
     }
+    // The pinch's web between thumb and index: below the pad, where the plane between the two
+    // fingers (through their contact, across from the thumb's section below the pad to the
+    // index's) crosses the loop's hole (air) and then the web (the contact test above). Without
+    // it the loop is not a thumb and index, and the hand is refused.
+    if (pinch_end >= 0) {
+      const int f = pinch_end == 0 ? 0 : 3;
+      if (band_mm < 0) band_mm = 0.75 * MeanEdgeLength(framed, indices, 1.0, 0);
+      ContactWebQuery query;
+      for (int g = 0; g < 5; ++g) query.tips[g] = chosen[g];
+      query.a = f;
+      query.b = f + 1;
+      query.contact = pinch.contact;
+      query.origin = origin;
+      query.hand_scale_mm = top;
+      query.band_mm = std::max(0.3, band_mm);
+      query.across_from = pinch_end == 0 ? pinch.thumb_centre : pinch.index_centre;
+      query.across_to = pinch_end == 0 ? pinch.index_centre : pinch.thumb_centre;
+      query.across_points = true;
+      const uint32_t web = WebBelowContact(framed, query);
+      spdlog::debug("pinch: web below the pad {}", web == UINT32_MAX ? std::string("not found") : fmt::format("{:.1f} mm lower", norms[pinch.contact] - norms[web]));
+      if (web == UINT32_MAX) {
+        throw HandError(std::string("this does not look like a hand: the surface shows 4 finger-like protrusions where a hand has 5 fingertips; "
+                                    "one splits into two fingers below its tip, as a pinch's thumb and index do, but the plane between them "
+                                    "shows no web below their contact") + strategy->few_tips_advice);
+      }
+      root_v[f] = web;
+      root_found[f] = true;
+      web_below_contact[f] = true;
+      note("thumb and index touch at their tips (a pinch): found where one tip's sections split into two fingers below it; "
+           "both tips taken where the thumb's centre line leaves their fused pad, their web below it, the index's joints along "
+           "its own centre line by the hand's proportions");
+    }
     // A weak tip (less distinct than a spread finger's) is a finger pressed against a neighbour
     // only where the seam between them ends at a web; otherwise it is a bump on a curled finger
     // (a knuckle), and the hand's real tip is not on the surface as a maximum.
@@ -392,8 +468,9 @@ void TipsAndWebsJob::Run() const {
                 gap0, gap4, web0, web3, tip0, tip4, width0, width4, score0);
   // A fused thumb was found at its end of the row by the sections (its tip's key lies within
   // the index's, so the gap says nothing).
-  const bool thumb_first = fused_end >= 0 ? fused_end == 0 : score0 >= 0;
-  if (fused_end < 0 && std::abs(score0) < 0.3) note("the thumb was told from the little finger by a small margin");
+  const int known_end = fused_end >= 0 ? fused_end : pinch_end;
+  const bool thumb_first = known_end >= 0 ? known_end == 0 : score0 >= 0;
+  if (known_end < 0 && std::abs(score0) < 0.3) note("the thumb was told from the little finger by a small margin");
 
   // Outer roots (paper step 1.5): as many boundary samples beyond the tip as from the inner
   // root to the tip.
@@ -421,6 +498,8 @@ void TipsAndWebsJob::Run() const {
   for (int i = 0; i < 5; ++i) order[i] = thumb_first ? i : 4 - i;
   const uint32_t first_outer_v = envelope_vertex[outer_first], last_outer_v = envelope_vertex[outer_last];
   result.fused_thumb_contact = fused_end >= 0 ? fused_contact : UINT32_MAX;
+  result.pinch_contact = pinch_end >= 0 ? pinch.contact : UINT32_MAX;
+  result.pinch_index_line = pinch_end >= 0 ? pinch.index_line : std::vector<dvec3>();
   for (int f = 0; f < 5; ++f) {
     const int k = static_cast<int>(order[f]);  // boundary position of finger f
     result.tips[f] = tip_v[k];
@@ -431,6 +510,12 @@ void TipsAndWebsJob::Run() const {
     // Radial side = towards the thumb = towards boundary position order[0].
     result.roots[f] = thumb_first ? std::array<uint32_t, 2>{left, right} : std::array<uint32_t, 2>{right, left};
     result.tip_points[f] = P(result.tips[f]);
+  }
+  if (pinch_end >= 0) {
+    result.tips[0] = pinch.thumb_tip_vertex;
+    result.tips[1] = pinch.index_tip_vertex;
+    result.tip_points[0] = pinch.thumb_tip;
+    result.tip_points[1] = pinch.index_tip;
   }
   if (strategy->soft_tips && !norms.empty()) {
     // Each tip as the soft peak of the Hand norm about its vertex, on the sphere of the peak's
@@ -443,6 +528,7 @@ void TipsAndWebsJob::Run() const {
       // A fused thumb's tip lies where its section leaves the index's, below the index's side:
       // the Hand norm's peak about it is on the index.
       if (f == 0 && fused_end >= 0) continue;
+      if (f <= 1 && pinch_end >= 0) continue;  // a pinch's tips are where its fingers' lines meet
       std::vector<double> values(near[f].size());
       for (size_t k = 0; k < values.size(); ++k) values[k] = norms[near[f][k]];
       const SoftPeak peak = SoftPeakOf(framed, near[f], values, result.tip_points[f], kWindowMm, kTauMm);

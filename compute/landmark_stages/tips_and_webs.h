@@ -22,6 +22,9 @@ struct TipsAndWebsOutput {
   double surface_extrema_ms = -1;                  // time of the surface's merge tree (-1: not run)
   std::array<std::vector<uint32_t>, 5> free_parts;  // per finger touching a neighbour: its part above the contact (sorted; else empty)
   uint32_t fused_thumb_contact = UINT32_MAX;        // a thumb fused along the index: a vertex of the seam at its tip (else UINT32_MAX)
+  uint32_t pinch_contact = UINT32_MAX;              // thumb and index tip to tip: a vertex of their fused pad (else UINT32_MAX);
+                                                    // their tip points lie inside it (where the thumb's line leaves it)
+  std::vector<dvec3> pinch_index_line;              // a pinch's curled index: its centre line, tip first (paper frame)
 };
 
 struct TipsAndWebsJob {
