@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <ostream>
 
 #include "io/mesh/validate_mesh.h"
 #include "tests/vulkan_test.h"
@@ -250,6 +251,89 @@ TEST_P(CurledOrPinched, PinchAcceptedPointRefused) {
 }
 
 INSTANTIATE_TEST_SUITE_P(IwerTuning, CurledOrPinched, ::testing::Values(1, 2, 5, 6));
+
+// The pinch on hands the rule was not tuned on: left hands (the pad at the other end of the row,
+// the frame turned), other scales, forearms, caps, frames, units and vertex counts. 501 and 502
+// are accepted as the right hand, their thumb's and index's tips within 6 mm of IWER's (measured
+// 3.6-4.0), no joint out of order or outside the surface. 503 (right, 0.88, 200k vertices) shows
+// the split but the plane between thumb and index no web below their contact: refused, saying so.
+// TODO(issue 11): read 503's web (the loop's hole not seen as the slot there).
+struct PinchVariant {
+  Handedness hand;
+  bool capped;
+  double forearm_mm, scale, blend;  // blend: 1 the pinch pose, else relaxed blended towards it
+  bool paper;
+  Units units;
+  size_t vertices;
+  uint64_t seed;
+  bool accepted;  // else refused, naming the pinch's split
+};
+
+testhands::TestHand PinchVariantHand(const PinchVariant& v) {
+  testhands::IwerHandOptions o;
+  o.pose = v.blend >= 1.0 ? "pinch" : "relaxed";
+  o.pinch = v.blend >= 1.0 ? 0.0 : v.blend;
+  o.hand = v.hand;
+  o.capped = v.capped;
+  o.forearm_mm = v.forearm_mm;
+  o.scale = v.scale;
+  o.paper_frame = v.paper;
+  o.units = v.units;
+  o.target_vertices = v.vertices;
+  o.seed = v.seed;
+  return testhands::BuildHand({"iwer", "pinch-variant-" + std::to_string(v.seed), false, o});
+}
+
+void ExpectPinchedTipsNear(const PinchVariant& v, engine::Context& ctx) {
+  const testhands::TestHand h = PinchVariantHand(v);
+  LandmarkFinder finder(&ctx);
+  LandmarkOptions options;
+  options.units = h.units;
+  const bench::ScoredHand r = bench::ScoreTestHand(h, finder, options);
+  if (!v.accepted) {
+    EXPECT_FALSE(r.ok) << v.seed;
+    EXPECT_NE(r.error.find("splits into two fingers below its tip"), std::string::npos) << v.seed << ": " << r.error;
+    return;
+  }
+  ASSERT_TRUE(r.ok) << v.seed << ": " << r.error;
+  EXPECT_TRUE(r.hand_right) << v.seed;
+  EXPECT_EQ(r.plausibility.order_violations, 0) << v.seed;
+  EXPECT_EQ(r.plausibility.outside, 0) << v.seed;
+  for (int f = 0; f < kFingerCount; ++f) {
+    const int tip = FingerTipJoint(static_cast<Finger>(f));
+    std::printf("[ measured ] pinch variant %llu: %-24s 3-D %6.2f mm\n", static_cast<unsigned long long>(v.seed),
+                std::string(kJointNames[tip]).c_str(), r.joints[tip].full);
+    EXPECT_LE(r.joints[tip].full, f <= 1 ? 6.0 : kTipTargetMm) << v.seed << " " << kJointNames[tip];
+  }
+}
+
+void PrintTo(const PinchVariant& v, std::ostream* os) { *os << "seed " << v.seed; }  // not its padding bytes
+
+std::string PinchVariantName(const ::testing::TestParamInfo<PinchVariant>& info) {
+  return "seed" + std::to_string(info.param.seed);
+}
+
+class PinchVariants : public VulkanTest, public ::testing::WithParamInterface<PinchVariant> {};
+
+TEST_P(PinchVariants, AcceptedAsTheRightHandOrRefusedSayingWhy) { ExpectPinchedTipsNear(GetParam(), ctx()); }
+
+INSTANTIATE_TEST_SUITE_P(Iwer, PinchVariants,
+                         ::testing::Values(PinchVariant{Handedness::Left, false, 40, 1.0, 1.0, false, Units::Millimetres, 150'000, 501, true},
+                                           PinchVariant{Handedness::Left, true, 0, 0.9, 1.0, true, Units::Centimetres, 120'000, 502, true},
+                                           PinchVariant{Handedness::Right, false, 20, 0.88, 1.0, false, Units::Millimetres, 200'000, 503, false}),
+                         PinchVariantName);
+
+// TODO(issue 11): just short of the pinch (pinchValue 0.9: five tips on the surface, the thumb's
+// 0.3 mm from IWER's) the index's tip is taken 10-11 mm from IWER's (its curled tip is not its
+// farthest point from the wrist). Not the pinch rule's path; as before this change.
+class NearPinch : public VulkanTest, public ::testing::WithParamInterface<PinchVariant> {};
+
+TEST_P(NearPinch, DISABLED_Issue11_IndexTipWithin6mm) { ExpectPinchedTipsNear(GetParam(), ctx()); }
+
+INSTANTIATE_TEST_SUITE_P(Iwer, NearPinch,
+                         ::testing::Values(PinchVariant{Handedness::Left, true, 60, 1.12, 0.9, false, Units::Millimetres, 150'000, 504, true},
+                                           PinchVariant{Handedness::Right, true, 40, 1.0, 0.9, true, Units::Metres, 150'000, 505, true}),
+                         PinchVariantName);
 
 // TODO(issue 11): 5 um of jitter still moves joints by 0.07-1.4 mm on these hands (renumbering
 // and the file formats move nothing: asserted above). What remains is discrete (bench_landmarks
