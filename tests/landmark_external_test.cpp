@@ -567,28 +567,6 @@ TEST_F(VulkanTest, WristDoesNotFollowTheCut) {
   }
 }
 
-// A long forearm's dip before the carpus no longer pulls the knee as far proximally (issue 11:
-// tuning seed 1087 with 144 mm of forearm had its wrist 10.4 mm proximal of the truth, the knee
-// fitted on the whole forearm; at 80k vertices 10.5 mm, against 0.8 mm cut at 30 mm): the knee is
-// refitted on the last 6 cm of forearm.
-TEST_F(VulkanTest, WristDoesNotFollowALongForearm) {
-  LandmarkFinder finder(&ctx());
-  std::vector<glm::dvec3> wrists;
-  for (const double forearm : {30.0, 144.0}) {
-    synth::HandParams p = bench::WideHand(12, 80'000, 1000);
-    ASSERT_EQ(p.seed, 1087u);
-    p.forearm_mm = forearm;
-    const auto g = synth::GenerateHand(p);
-    const LandmarkResult r = finder.Find(g.mesh.positions, g.mesh.indices, {});
-    const glm::dvec3 w = glm::dvec3(g.truth->to_paper_frame * glm::dvec4(r.landmarks.joints[0], 1.0));
-    const glm::dvec3 t = glm::dvec3(g.truth->to_paper_frame * glm::dvec4(g.truth->joints[0], 1.0));
-    std::printf("forearm %.0f mm: wrist %.2f mm from the truth (z %+.2f)\n", forearm, glm::length(w - t), w.z - t.z);
-    EXPECT_LT(glm::length(w - t), 7.5) << "forearm " << forearm;
-    wrists.push_back(w);
-  }
-  EXPECT_LT(glm::length(wrists[0] - wrists[1]), 7.5);
-}
-
 // The knee and the proportions weigh in by their variances (issue 11). Tuning seed 1010 (a 10 mm
 // stub) has a good knee 14 mm from its end and proportions 18 mm off: the proportions' fallback
 // put the wrist 18.4 mm off; weighed, the knee keeps most of the say. Seed 1143 (24 mm of

@@ -118,34 +118,11 @@ WristFit FindWrist(std::span<const float> positions, const StagePasses& passes, 
     // A forearm's breadth changes slowly along it (kForearmSlope: less than 0.4 mm per mm; a
     // flat wrist-side line at half the palm's rise was still a forearm on a generated hand).
     constexpr double kNearEndMm = 20.0, kForearmSlope = 0.4;
-    auto flat_before = [&](const Hinge& k) {
-      const double before = k.c[1], after = k.c[1] + k.c[2];
-      return !(before > 0.5 * after && before > kForearmSlope * a.dz);
-    };
-    if (!flat_before(h) && (h.knee - idx.front()) * a.dz > kNearEndMm) {
+    const double before = h.c[1], after = h.c[1] + h.c[2];
+    if (before > 0.5 * after && before > kForearmSlope * a.dz && (h.knee - idx.front()) * a.dz > kNearEndMm) {
       spdlog::debug("wrist: no flat part before the knee (slopes {:.2f}, {:.2f} mm/mm): the scan ends at the wrist",
-                    h.c[1] / a.dz, (h.c[1] + h.c[2]) / a.dz);
+                    before / a.dz, after / a.dz);
       h.knee = idx.front();
-    } else {
-      // A long forearm outweighs the palm in the fit. Past the wrist the breadth does not follow
-      // one line: it dips at the narrowest part of the forearm and rises again over the carpus
-      // before the palm flares, and the more forearm the fit holds, the further proximally the
-      // hinge settles on that dip (generated hands with 100-150 mm of forearm: knees 2-12 mm
-      // proximal of the wrist; with 10-40 mm, 0-5 mm distal). The fit is run again on the last
-      // kForearmFitMm of forearm before the knee, as a scan cut short of the elbow shows it,
-      // until the knee stays, so that the knee does not depend on where the scan was cut; a
-      // refit whose wrist side is no longer flat (it climbed onto the palm) is not taken.
-      constexpr double kForearmFitMm = 60.0;
-      const int reach = static_cast<int>(kForearmFitMm / a.dz);
-      for (int pass = 0; pass < 4 && h.knee - idx.front() > reach; ++pass) {
-        std::vector<int> near;
-        for (int b : idx) {
-          if (b >= h.knee - reach) near.push_back(b);
-        }
-        const Hinge h3 = near.size() >= 6 ? fit_hinge(near) : Hinge{};
-        if (h3.knee < 0 || h3.knee == h.knee || !flat_before(h3)) break;
-        h = h3;
-      }
     }
   }
   const int knee = h.knee >= 0 ? h.knee : a.first;
