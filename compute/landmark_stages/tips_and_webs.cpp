@@ -191,20 +191,29 @@ void TipsAndWebsJob::Run() const {
       for (int k = 0; k < 4; ++k) four.push_back(candidates[k].second);
       std::sort(four.begin(), four.end(), [&](uint32_t a, uint32_t b) { return Key(P(a)) < Key(P(b)); });
       const auto merges4 = MergesBetween(tree, four);
+      // An end finger of the row (side 0: the first, 1: the last), its neighbour, the Hand norm
+      // down to which its part is followed (just above where it joins the neighbour) and the
+      // other tips, which that part must not reach.
+      auto end_finger = [&](int side, int* e, int* nb, float* floor, std::vector<uint32_t>* others) {
+        *e = side == 0 ? 0 : 3;
+        *nb = side == 0 ? 1 : 2;
+        *floor = 0.25f * top;
+        for (const ChosenMerge& m : merges4) {
+          const uint32_t a = 1u << *e, b = 1u << *nb;
+          if (((m.left & a) && (m.right & b)) || ((m.left & b) && (m.right & a))) *floor = std::max(*floor, norms[m.saddle] + 0.1f);
+        }
+        others->clear();
+        for (int g = 0; g < 4; ++g) {
+          if (g != *e) others->push_back(four[g]);
+        }
+      };
       int found = 0, end = -1;
       FusedThumb hit;
       for (int side = 0; side < 2; ++side) {
-        const int e = side == 0 ? 0 : 3, nb = side == 0 ? 1 : 2;
-        // Followed down to just above where the end finger joins its neighbour.
-        float floor = 0.25f * top;
-        for (const ChosenMerge& m : merges4) {
-          const uint32_t a = 1u << e, b = 1u << nb;
-          if (((m.left & a) && (m.right & b)) || ((m.left & b) && (m.right & a))) floor = std::max(floor, norms[m.saddle] + 0.1f);
-        }
+        int e = 0, nb = 0;
+        float floor = 0;
         std::vector<uint32_t> others;
-        for (int g = 0; g < 4; ++g) {
-          if (g != e) others.push_back(four[g]);
-        }
+        end_finger(side, &e, &nb, &floor, &others);
         const FusedThumb ft = FindFusedThumb(framed, indices, norms,
                                              {.end_tip = four[e], .other_tips = others, .floor = floor, .origin = origin, .hand_scale_mm = top});
         if (ft.tip == UINT32_MAX) continue;
@@ -219,16 +228,10 @@ void TipsAndWebsJob::Run() const {
       if (found == 0) {
         int pinches = 0;
         for (int side = 0; side < 2; ++side) {
-          const int e = side == 0 ? 0 : 3, nb = side == 0 ? 1 : 2;
-          float floor = 0.25f * top;
-          for (const ChosenMerge& m : merges4) {
-            const uint32_t a = 1u << e, b = 1u << nb;
-            if (((m.left & a) && (m.right & b)) || ((m.left & b) && (m.right & a))) floor = std::max(floor, norms[m.saddle] + 0.1f);
-          }
+          int e = 0, nb = 0;
+          float floor = 0;
           std::vector<uint32_t> others;
-          for (int g = 0; g < 4; ++g) {
-            if (g != e) others.push_back(four[g]);
-          }
+          end_finger(side, &e, &nb, &floor, &others);
           const Pinch p = FindPinch(framed, indices, norms,
                                     {.end_tip = four[e], .neighbour_tip = four[nb], .other_tips = others, .floor = floor,
                                      .origin = origin, .hand_scale_mm = top});
