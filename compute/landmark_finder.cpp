@@ -321,7 +321,8 @@ LandmarkResult LandmarkFinder::FindOnHand(std::span<const float> positions, std:
                                 .indices = indices,
                                 .tips = tips.tips,
                                 .roots = lines.roots,
-                                .hand_length_mm = 185.0 * wrist.hand_scale};
+                                .hand_length_mm = 185.0 * wrist.hand_scale,
+                                .threads = options.threads};
   Check(curled.Validate(), "curled fingers");
   RunStage(options.mode, "step 2.1 (each finger's line)", [&] { curled.Run(); });
   time("landmarks", tl);

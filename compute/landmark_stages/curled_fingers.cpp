@@ -149,7 +149,7 @@ void CurledFingersJob::Run() const {
   std::array<FingerCut, 5> cuts;
   for (int f = 1; f <= 3; ++f) cuts[f] = CutFinger(framed, tips[f], roots[f]);
   std::vector<uint8_t> open(n);
-  ParallelFor(n, 0, [&](size_t b, size_t e, unsigned) {
+  ParallelFor(n, threads, [&](size_t b, size_t e, unsigned) {
     for (size_t v = b; v < e; ++v) {
       const dvec3 p = At(framed, static_cast<uint32_t>(v));
       uint8_t bits = 0;

@@ -56,6 +56,7 @@ struct CurledFingersJob {
   std::array<std::array<uint32_t, 2>, 5> roots{};  // each finger's two roots (FingerLinesJob's)
   double hand_length_mm = 185;                     // the hand's length (WristJob's scale)
   std::array<FingerGeodesic, 5>* output = nullptr;  // out, optional: what was read per finger
+  unsigned threads = 0;                            // worker threads (0: the machine's)
 
   JobCheck Validate() const;
   // Throws HandError naming the first finger (of the index, middle and ring: the thumb's and
