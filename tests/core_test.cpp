@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -134,9 +135,11 @@ TEST(ParallelFor, AWorkersExceptionReachesTheCaller) {
                std::out_of_range);
 }
 
-// The loops share one pool of workers started once: after the first loop no range runs on a
-// thread that is new (a thread_local flag is fresh on every new thread, as on the threads a
-// per-call fork-join would start).
+// The loops share one pool of workers started once: once every worker has run a range, no range
+// runs on a thread that is new (a thread_local flag is fresh on every new thread, as on the
+// threads a per-call fork-join would start). The warm-up runs until each of the pool's threads
+// and the caller has taken a range: a fixed count of loops was not enough under a sanitizer on a
+// loaded machine, where the caller took every range of 20 loops before the one worker woke.
 TEST(ParallelFor, RunsOnThePoolsThreadsNotOnNewOnes) {
   thread_local bool seen_before = false;
   std::atomic<int> fresh{0};
@@ -144,7 +147,13 @@ TEST(ParallelFor, RunsOnThePoolsThreadsNotOnNewOnes) {
     if (!seen_before) ++fresh;
     seen_before = true;
   };
-  for (int warm = 0; warm < 20; ++warm) ParallelFor(64, 8, mark);
+  ParallelFor(64, 8, mark);  // starts the pool
+  const int threads = static_cast<int>(detail::PoolWorkers()) + 1;
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (fresh < threads && std::chrono::steady_clock::now() < give_up) {
+    ParallelFor(64, 8, mark);
+  }
+  ASSERT_EQ(fresh, threads) << "every pool thread and the caller ran a range within 20 s";
   fresh = 0;
   for (int i = 0; i < 200; ++i) ParallelFor(64, 8, mark);
   EXPECT_EQ(fresh, 0) << "ranges ran on threads started after the pool";
