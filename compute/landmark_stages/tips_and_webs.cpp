@@ -334,23 +334,29 @@ void TipsAndWebsJob::Run() const {
     }
     // The fused thumb's web: below its contact with the index, as for fingers that touch (the
     // seam test: without a web below the seam it is no thumb, and the hand is refused as before).
-    if (fused_end >= 0) {
-      const int f = fused_end == 0 ? 0 : 3;
+    // The web below a contact of the row's end finger f with its neighbour, across the two from
+    // `from` to `to` (the fused thumb and the pinch: their tips give no direction across).
+    auto web_below = [&](int f, uint32_t contact, const dvec3& from, const dvec3& to) {
       if (band_mm < 0) band_mm = 0.75 * MeanEdgeLength(framed, indices, 1.0, 0);
       ContactWebQuery query;
       for (int g = 0; g < 5; ++g) query.tips[g] = chosen[g];
       query.a = f;
       query.b = f + 1;
-      query.contact = fused.contact;
+      query.contact = contact;
       query.origin = origin;
       query.hand_scale_mm = top;
       query.band_mm = std::max(0.3, band_mm);
+      query.across_from = from;
+      query.across_to = to;
+      query.across_points = true;
+      return WebBelowContact(framed, query);
+    };
+    if (fused_end >= 0) {
+      const int f = fused_end == 0 ? 0 : 3;
       // Across the two from the thumb's tip to the finger's centre level with it: the index's own
       // tip lies far distal of the thumb's, so the two tips give no direction across.
-      query.across_from = fused_end == 0 ? P(fused.tip) : fused.finger_centre;
-      query.across_to = fused_end == 0 ? fused.finger_centre : P(fused.tip);
-      query.across_points = true;
-      const uint32_t web = WebBelowContact(framed, query);
+      const uint32_t web = fused_end == 0 ? web_below(f, fused.contact, P(fused.tip), fused.finger_centre)
+                                          : web_below(f, fused.contact, fused.finger_centre, P(fused.tip));
       spdlog::debug("fused thumb: web below its contact {}", web == UINT32_MAX ? std::string("not found") : fmt::format("{:.1f} mm lower", norms[fused.contact] - norms[web]));
       if (web == UINT32_MAX) not_a_hand(4, "the surface");
       root_v[f] = web;
@@ -364,19 +370,8 @@ void TipsAndWebsJob::Run() const {
     // it the loop is not a thumb and index, and the hand is refused.
     if (pinch_end >= 0) {
       const int f = pinch_end == 0 ? 0 : 3;
-      if (band_mm < 0) band_mm = 0.75 * MeanEdgeLength(framed, indices, 1.0, 0);
-      ContactWebQuery query;
-      for (int g = 0; g < 5; ++g) query.tips[g] = chosen[g];
-      query.a = f;
-      query.b = f + 1;
-      query.contact = pinch.contact;
-      query.origin = origin;
-      query.hand_scale_mm = top;
-      query.band_mm = std::max(0.3, band_mm);
-      query.across_from = pinch_end == 0 ? pinch.thumb_centre : pinch.index_centre;
-      query.across_to = pinch_end == 0 ? pinch.index_centre : pinch.thumb_centre;
-      query.across_points = true;
-      const uint32_t web = WebBelowContact(framed, query);
+      const uint32_t web = pinch_end == 0 ? web_below(f, pinch.contact, pinch.thumb_centre, pinch.index_centre)
+                                          : web_below(f, pinch.contact, pinch.index_centre, pinch.thumb_centre);
       spdlog::debug("pinch: web below the pad {}", web == UINT32_MAX ? std::string("not found") : fmt::format("{:.1f} mm lower", norms[pinch.contact] - norms[web]));
       if (web == UINT32_MAX) {
         throw HandError(std::string("this does not look like a hand: the surface shows 4 finger-like protrusions where a hand has 5 fingertips; "
